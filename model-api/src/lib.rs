@@ -1,0 +1,112 @@
+//! The narrow door between the equations of a multibody model and everything that uses them.
+//!
+//! A model is evaluated at an [`Inputs`] (free coordinates, their rates, the driven coordinates'
+//! prescribed motion, time, runtime parameters) and writes into caller-owned buffers, so the
+//! per-step path never allocates. Generated models, the numeric reference engine and the graph
+//! interpreter all implement [`Dynamics`]; generated models also implement [`GeneratedModel`],
+//! which carries their sizes as associated constants.
+//!
+//! Conventions: SI units; M q'' + bias = Q, with `forces` giving the Q of the model's force
+//! elements. Matrices are dense row-major `f64` slices.
+
+/// What a model is made of: names, in the order the buffers use.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInfo {
+    pub name: String,
+    /// Free (integrated) coordinates, the rows and columns of M.
+    pub coordinates: Vec<String>,
+    /// Driven coordinates: value, rate and acceleration are inputs (prescribed motion).
+    pub driven: Vec<String>,
+    /// Runtime parameters (those the spec keeps as inputs) and their default values.
+    pub parameters: Vec<(String, f64)>,
+    /// Sensor frames, in the order of [`Dynamics::sensors`] output.
+    pub sensors: Vec<String>,
+    /// Number of bodies with mass (massless intermediate frames are not counted).
+    pub bodies: usize,
+}
+
+impl ModelInfo {
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+    /// Default values of the runtime parameters, in order.
+    pub fn default_parameters(&self) -> Vec<f64> {
+        self.parameters.iter().map(|p| p.1).collect()
+    }
+}
+
+/// The state and inputs at which a model is evaluated.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs<'a> {
+    /// Free coordinates (length nq).
+    pub q: &'a [f64],
+    /// Their rates (length nq).
+    pub qd: &'a [f64],
+    /// Driven coordinates: `[value, rate, acceleration]` each (length nd).
+    pub driven: &'a [[f64; 3]],
+    /// Time, s.
+    pub t: f64,
+    /// Runtime parameter values, in [`ModelInfo::parameters`] order.
+    pub params: &'a [f64],
+}
+
+/// Kinematics of one sensor frame, in the ground frame.
+///
+/// `velocity = J_linear q' + (driven part)`, `angular_velocity = J_angular q' + (driven part)`,
+/// and the accelerations are `J q'' + acceleration_bias`, where the bias holds every
+/// velocity-product term and the driven accelerations (J' q' in the usual notation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorKinematics {
+    pub position: [f64; 3],
+    /// Rotation matrix, row-major: columns are the sensor axes in ground coordinates.
+    pub rotation: [f64; 9],
+    pub velocity: [f64; 3],
+    pub angular_velocity: [f64; 3],
+    /// 6 x nq row-major: rows 0..3 linear velocity, rows 3..6 angular velocity.
+    pub jacobian: Vec<f64>,
+    /// `[linear; angular]` acceleration at q'' = 0.
+    pub acceleration_bias: [f64; 6],
+}
+
+impl SensorKinematics {
+    /// A buffer for a model with `nq` free coordinates (allocate once, reuse every step).
+    pub fn new(nq: usize) -> Self {
+        SensorKinematics {
+            position: [0.0; 3],
+            rotation: [0.0; 9],
+            velocity: [0.0; 3],
+            angular_velocity: [0.0; 3],
+            jacobian: vec![0.0; 6 * nq],
+            acceleration_bias: [0.0; 6],
+        }
+    }
+}
+
+/// The equations of motion of a multibody model: M(q) q'' + bias(q, q', t) = Q(q, q', t).
+///
+/// Buffers: `m` is nq x nq row-major (both triangles written), vectors have length nq,
+/// `sensors` has one entry per sensor, each made by [`SensorKinematics::new`].
+pub trait Dynamics {
+    fn info(&self) -> &ModelInfo;
+    fn mass_matrix(&self, x: &Inputs, m: &mut [f64]);
+    /// Coriolis, centrifugal, gravity and driven-motion terms.
+    fn bias(&self, x: &Inputs, bias: &mut [f64]);
+    /// Both at once, sharing the kinematics.
+    fn mass_matrix_and_bias(&self, x: &Inputs, m: &mut [f64], bias: &mut [f64]) {
+        self.mass_matrix(x, m);
+        self.bias(x, bias);
+    }
+    /// Generalised forces of the force elements compiled into the model.
+    fn forces(&self, x: &Inputs, q_forces: &mut [f64]);
+    fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]);
+}
+
+/// A model compiled from a spec by the generator: sizes known at compile time.
+pub trait GeneratedModel: Dynamics + Default + Sync + Send {
+    const NAME: &'static str;
+    const NQ: usize;
+    const ND: usize;
+    const NP: usize;
+    const NSENSORS: usize;
+    const COORDINATES: &'static [&'static str];
+}

@@ -1,0 +1,3 @@
+//! The spec language of multibody models.
+pub mod model;
+pub use model::*;
