@@ -99,6 +99,29 @@ pub trait Dynamics {
     /// Generalised forces of the force elements compiled into the model.
     fn forces(&self, x: &Inputs, q_forces: &mut [f64]);
     fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]);
+    /// Number of loop-closure constraint equations compiled into the model.
+    fn constraint_count(&self) -> usize {
+        0
+    }
+    /// Loop-closure constraints Phi(q, t) = 0 and their derivatives (see [`ConstraintEval`]).
+    fn constraints(&self, _x: &Inputs, _out: &mut ConstraintEval) {}
+}
+
+/// Loop-closure constraints at a state: `Phi(q, t)`, `Phi_q` (m x nq row-major), `Phi_t`, and
+/// `gamma = -(Phi_q q')_q q' - 2 Phi_qt q' - Phi_tt`, so that `Phi_q q'' = gamma` (physics.md 4.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintEval {
+    pub phi: Vec<f64>,
+    pub phi_q: Vec<f64>,
+    pub phi_t: Vec<f64>,
+    pub gamma: Vec<f64>,
+}
+
+impl ConstraintEval {
+    /// Buffers for `m` equations over `nq` coordinates (allocate once, reuse every step).
+    pub fn new(m: usize, nq: usize) -> Self {
+        ConstraintEval { phi: vec![0.0; m], phi_q: vec![0.0; m * nq], phi_t: vec![0.0; m], gamma: vec![0.0; m] }
+    }
 }
 
 /// A model compiled from a spec by the generator: sizes known at compile time.

@@ -1,1 +1,7 @@
-//! The runtime.
+//! The runtime: track geometry, wheel-rail contact, constraint reduction, integration, and the
+//! `tram` command-line program's subcommands.
+pub mod cli;
+pub mod constraints;
+pub mod contact;
+pub mod integrate;
+pub mod track;
