@@ -1,1 +1,16 @@
-//! Symbolic engine, formalism and emitter.
+//! The generator: spec model -> symbolic equations -> Rust source; plus the numeric reference
+//! engine and the graph interpreter, both behind `model_api::Dynamics`.
+//!
+//! Rooms: [`symbolic`] (expression graph), [`formalism`] (recursive Newton-Euler over a generic
+//! scalar), [`equations`] (the formalism run symbolically), [`emit`] (Rust source), [`engines`]
+//! (numeric and interpreted evaluation).
+pub mod emit;
+pub mod engines;
+pub mod equations;
+pub mod formalism;
+pub mod info;
+pub mod symbolic;
+
+pub use emit::{generate, GeneratedSource, Stats};
+pub use engines::{interpreted::InterpretedModel, numeric::NumericModel};
+pub use equations::Equations;

@@ -1,0 +1,77 @@
+//! Generalised forces of the force elements compiled into a model.
+use super::dynamics::JointValues;
+use super::kinematics::{apply_wrench, mounted, world_frames, WorldFrame};
+use super::mechanism::Mechanism;
+use super::real::Real;
+use super::spatial::{Mat3, Vec3};
+use model_spec::{ForceElement, Model};
+
+/// Q of every force element (length nq).
+pub fn generalized_forces<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointValues<S>) -> Vec<S> {
+    let world = world_frames(mech, x);
+    let mut q = vec![S::zero(); mech.nq];
+    for element in &model.forces {
+        match element {
+            ForceElement::SpringDamper { a, b, stiffness, damping, free_length, .. } => {
+                let (ma, mb) = (mech.mount(a), mech.mount(b));
+                let (pa, pb) = (mounted(&world, &ma), mounted(&world, &mb));
+                let d = pb.origin.sub(pa.origin);
+                let length = d.dot(d).sqrt();
+                let e = d.scale(S::one() / length);
+                let rate = e.dot(pb.velocity.sub(pa.velocity));
+                // tension positive; pulls b towards a (physics: F = k (L - L0) + c L')
+                let tension = mech.lower(stiffness) * (length - mech.lower(free_length)) + mech.lower(damping) * rate;
+                let on_b = e.scale(-tension);
+                let zero = Vec3::zero();
+                apply_wrench(mech, &world, mb.frame, pb.origin, on_b, zero, &mut q);
+                apply_wrench(mech, &world, ma.frame, pa.origin, on_b.neg(), zero, &mut q);
+            }
+            ForceElement::Bushing { a, b, stiffness, damping, rotational_stiffness, rotational_damping, .. } => {
+                let (ma, mb) = (mech.mount(a), mech.mount(b));
+                let (fa, fb) = (mounted(&world, &ma), mounted(&world, &mb));
+                let lower3 = |v: &[model_spec::Expr; 3]| Vec3([0, 1, 2].map(|i| mech.lower(&v[i])));
+                let (force, torque) = bushing_wrench(
+                    &fa,
+                    &fb,
+                    [lower3(stiffness), lower3(damping), lower3(rotational_stiffness), lower3(rotational_damping)],
+                );
+                // on b at its origin; on a at the same ground point (the point of a that
+                // coincides with b's origin), which makes the translational part conservative
+                apply_wrench(mech, &world, mb.frame, fb.origin, force, torque, &mut q);
+                apply_wrench(mech, &world, ma.frame, fb.origin, force.neg(), torque.neg(), &mut q);
+            }
+            ForceElement::JointSpringDamper { coordinate, stiffness, damping, rest, .. } => {
+                let slot = mech.coordinate_slot[*coordinate];
+                if slot < mech.nq {
+                    let f = -(mech.lower(stiffness) * (x.q[slot] - mech.lower(rest))) - mech.lower(damping) * x.qd[slot];
+                    q[slot] = q[slot] + f;
+                }
+            }
+        }
+    }
+    q
+}
+
+/// Wrench on frame b of a linear bushing, in ground coordinates. Deflection: the position of
+/// b's origin in frame a, and the small rotation vector of b relative to a (the skew part of
+/// R_a^T R_b); rates: their exact time derivative for translation, the relative angular
+/// velocity in frame a for rotation. Gains: [k, c, k_rot, c_rot], each per axis of frame a.
+fn bushing_wrench<S: Real>(fa: &WorldFrame<S>, fb: &WorldFrame<S>, gains: [Vec3<S>; 4]) -> (Vec3<S>, Vec3<S>) {
+    let [k, c, kr, cr] = gains;
+    let ra = &fa.rotation;
+    let d = ra.tr_mul_vec(fb.origin.sub(fa.origin));
+    let wa = ra.tr_mul_vec(fa.angular_velocity);
+    let d_rate = ra.tr_mul_vec(fb.velocity.sub(fa.velocity)).sub(wa.cross(d));
+    let rel: Mat3<S> = ra.transpose().mul(&fb.rotation);
+    let half = S::from_f64(0.5);
+    let theta = Vec3([
+        (rel.0[2][1] - rel.0[1][2]) * half,
+        (rel.0[0][2] - rel.0[2][0]) * half,
+        (rel.0[1][0] - rel.0[0][1]) * half,
+    ]);
+    let theta_rate = ra.tr_mul_vec(fb.angular_velocity.sub(fa.angular_velocity));
+    let per_axis = |g: Vec3<S>, x: Vec3<S>, h: Vec3<S>, y: Vec3<S>| Vec3([0, 1, 2].map(|i| -(g.0[i] * x.0[i]) - h.0[i] * y.0[i]));
+    let force = ra.mul_vec(per_axis(k, d, c, d_rate));
+    let torque = ra.mul_vec(per_axis(kr, theta, cr, theta_rate));
+    (force, torque)
+}
