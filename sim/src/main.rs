@@ -11,6 +11,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The models compiled in, with their coordinates, DOF and constraint counts.
+    Models,
+    /// Validate a spec file, with diagnostics that point at file:line:column.
+    Check(cli::check::CheckArgs),
+    /// Print or write the Rust generated from a spec file.
+    Generate(cli::generate::GenerateArgs),
+    /// Evaluate the equations of a model at a given state, as JSON.
+    Eval(cli::eval::EvalArgs),
     /// Wheel-rail contact calculator: Hertz ellipse, Kalker coefficients, creep forces.
     Contact(cli::contact::ContactArgs),
 }
@@ -18,6 +26,10 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Models => cli::models::run(),
+        Command::Check(args) => cli::check::run(args),
+        Command::Generate(args) => cli::generate::run(args),
+        Command::Eval(args) => cli::eval::run(args),
         Command::Contact(args) => cli::contact::run(args),
     };
     if let Err(e) = result {

@@ -1,6 +1,10 @@
 //! Subcommands of the `tram` program. Each returns `Result<(), CliError>`; `main` prints the
 //! error once and exits with its code (2: bad input, 1: failure while running).
+pub mod check;
 pub mod contact;
+pub mod eval;
+pub mod generate;
+pub mod models;
 
 use std::fmt;
 
@@ -25,4 +29,16 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.write_str(&self.message)
     }
+}
+
+/// Writes a file under a temporary name, then renames it: no partial output on failure.
+pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
+    let name = path.file_name().ok_or_else(|| CliError::input(format!("{} is not a file path", path.display())))?;
+    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            CliError::failure(format!("cannot write {}: {e}", path.display()))
+        })
 }

@@ -1,0 +1,34 @@
+//! `tram check FILE`: validate a spec file (exit 0 with a summary, 2 with diagnostics).
+use super::CliError;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The model spec file (TOML).
+    pub file: PathBuf,
+}
+
+pub fn run(args: &CheckArgs) -> Result<(), CliError> {
+    let model = load(&args.file)?;
+    let free = model.free_coordinates().len();
+    let driven = model.driven_coordinates().len();
+    let runtime = model.parameters.iter().filter(|p| p.runtime).count();
+    println!(
+        "{}: ok: model `{}`, {} bodies, {} DOF ({} coordinates, {} driven, {} constraint equations), {} parameters ({} runtime)",
+        args.file.display(),
+        model.name,
+        model.bodies.len(),
+        free.saturating_sub(model.constraint_equations()),
+        free,
+        driven,
+        model.constraint_equations(),
+        model.parameters.len(),
+        runtime
+    );
+    Ok(())
+}
+
+/// Loads and validates a spec file; diagnostics become an input error (exit 2).
+pub fn load(path: &Path) -> Result<model_spec::Model, CliError> {
+    model_spec::load(path).map_err(|d| CliError::input(d.to_string()))
+}

@@ -1,0 +1,194 @@
+//! `tram eval MODEL --state STATE.json [--engine ...] [--bench N]`: the equations of a model at
+//! a state, as JSON.
+use super::models::ModelArg;
+use super::CliError;
+use codegen::{InterpretedModel, NumericModel};
+use model_api::{Dynamics, Inputs, SensorKinematics};
+use serde::Deserialize;
+use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Engine {
+    /// The code generated at build time (compiled-in models only).
+    Generated,
+    /// The numeric recursive Newton-Euler, interpreting the spec.
+    Numeric,
+    /// The interpreter of the symbolic expression graph.
+    Interpreted,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// A compiled-in model name (see `tram models`) or a spec file path.
+    pub model: String,
+    /// JSON state: {"q", "qd", "t", "params": {name: value}, "driven": [[value, rate, acc]]},
+    /// every field optional (zeros and defaults).
+    #[arg(long)]
+    pub state: Option<PathBuf>,
+    /// Default: generated for a compiled-in model, numeric for a spec file.
+    #[arg(long, value_enum)]
+    pub engine: Option<Engine>,
+    /// Time M and bias together over N evaluations with every available engine.
+    #[arg(long)]
+    pub bench: Option<usize>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateFile {
+    q: Option<Vec<f64>>,
+    qd: Option<Vec<f64>>,
+    t: Option<f64>,
+    params: Option<BTreeMap<String, f64>>,
+    driven: Option<Vec<[f64; 3]>>,
+}
+
+/// A state resolved against a model's sizes and parameter names.
+pub struct State {
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub t: f64,
+    pub params: Vec<f64>,
+    pub driven: Vec<[f64; 3]>,
+}
+
+impl State {
+    pub fn inputs(&self) -> Inputs<'_> {
+        Inputs { q: &self.q, qd: &self.qd, driven: &self.driven, t: self.t, params: &self.params }
+    }
+}
+
+pub fn run(args: &EvalArgs) -> Result<(), CliError> {
+    let arg = ModelArg::parse(&args.model)?;
+    let engine = args.engine.unwrap_or(match arg {
+        ModelArg::Compiled(_) => Engine::Generated,
+        ModelArg::File(_) => Engine::Numeric,
+    });
+    let model = make_engine(&arg, engine)?;
+    let state = read_state(args.state.as_ref(), model.as_ref())?;
+    let mut out = evaluate(model.as_ref(), &state);
+    if let Some(n) = args.bench {
+        out.insert("bench".into(), bench(&arg, &state, n.max(1))?);
+    }
+    println!("{}", serde_json::to_string_pretty(&Value::Object(out)).expect("JSON of numbers"));
+    Ok(())
+}
+
+pub fn make_engine(arg: &ModelArg, engine: Engine) -> Result<Box<dyn Dynamics>, CliError> {
+    Ok(match (engine, arg) {
+        (Engine::Generated, ModelArg::Compiled(name)) => generated::by_name(name).expect("listed model"),
+        (Engine::Generated, ModelArg::File(p)) => {
+            return Err(CliError::input(format!(
+                "{} is not compiled in: use --engine numeric or --engine interpreted (or add it to model-spec/models/ and rebuild)",
+                p.display()
+            )));
+        }
+        (Engine::Numeric, a) => Box::new(NumericModel::new(a.spec()?)),
+        (Engine::Interpreted, a) => Box::new(InterpretedModel::new(&a.spec()?)),
+    })
+}
+
+fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, CliError> {
+    let file: StateFile = match path {
+        None => StateFile::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| CliError::input(format!("cannot read {}: {e}", p.display())))?;
+            serde_json::from_str(&text).map_err(|e| CliError::input(format!("{}:{}:{}: {e}", p.display(), e.line(), e.column())))?
+        }
+    };
+    let info = model.info();
+    let nq = info.nq();
+    let vector = |v: Option<Vec<f64>>, what: &str| -> Result<Vec<f64>, CliError> {
+        let v = v.unwrap_or_else(|| vec![0.0; nq]);
+        if v.len() != nq {
+            return Err(CliError::input(format!(
+                "`{what}` has {} values but model `{}` has {nq} coordinates ({})",
+                v.len(),
+                info.name,
+                info.coordinates.join(", ")
+            )));
+        }
+        Ok(v)
+    };
+    let q = vector(file.q, "q")?;
+    let qd = vector(file.qd, "qd")?;
+    let mut params = info.default_parameters();
+    for (name, value) in file.params.unwrap_or_default() {
+        let Some(k) = info.parameters.iter().position(|p| p.0 == name) else {
+            let known: Vec<&str> = info.parameters.iter().map(|p| p.0.as_str()).collect();
+            return Err(CliError::input(format!(
+                "unknown runtime parameter `{name}` for model `{}` (runtime parameters: {})",
+                info.name,
+                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+            )));
+        };
+        params[k] = value;
+    }
+    let nd = info.driven.len();
+    let driven = file.driven.unwrap_or_else(|| vec![[0.0; 3]; nd]);
+    if driven.len() != nd {
+        return Err(CliError::input(format!("`driven` has {} entries but the model has {nd} driven coordinates", driven.len())));
+    }
+    Ok(State { q, qd, t: file.t.unwrap_or(0.0), params, driven })
+}
+
+fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
+    let info = model.info();
+    let nq = info.nq();
+    let x = state.inputs();
+    let (mut m, mut bias, mut forces) = (vec![0.0; nq * nq], vec![0.0; nq], vec![0.0; nq]);
+    model.mass_matrix_and_bias(&x, &mut m, &mut bias);
+    model.forces(&x, &mut forces);
+    let mut sensors = vec![SensorKinematics::new(nq); info.sensors.len()];
+    model.sensors(&x, &mut sensors);
+    let sensor_json: Map<String, Value> = info
+        .sensors
+        .iter()
+        .zip(&sensors)
+        .map(|(name, s)| {
+            let rotation: Vec<&[f64]> = s.rotation.chunks(3).collect();
+            (name.clone(), json!({"position": s.position, "rotation": rotation, "velocity": s.velocity, "angular_velocity": s.angular_velocity}))
+        })
+        .collect();
+    let rows: Vec<&[f64]> = m.chunks(nq.max(1)).collect();
+    let mut out = Map::new();
+    out.insert("model".into(), json!(info.name));
+    out.insert("coordinates".into(), json!(info.coordinates));
+    out.insert("q".into(), json!(state.q));
+    out.insert("qd".into(), json!(state.qd));
+    out.insert("t".into(), json!(state.t));
+    out.insert("M".into(), json!(rows));
+    out.insert("bias".into(), json!(bias));
+    out.insert("forces".into(), json!(forces));
+    out.insert("sensors".into(), Value::Object(sensor_json));
+    out
+}
+
+/// Nanoseconds per evaluation of M and bias together, for each engine available, in one run.
+fn bench(arg: &ModelArg, state: &State, n: usize) -> Result<Value, CliError> {
+    let mut out = Map::new();
+    for (key, engine) in [("generated_ns", Engine::Generated), ("numeric_ns", Engine::Numeric), ("interpreted_ns", Engine::Interpreted)] {
+        let value = match make_engine(arg, engine) {
+            Ok(model) => json!(time_mass_and_bias(model.as_ref(), state, n)),
+            Err(_) => Value::Null,
+        };
+        out.insert(key.into(), value);
+    }
+    Ok(Value::Object(out))
+}
+
+fn time_mass_and_bias(model: &dyn Dynamics, state: &State, n: usize) -> f64 {
+    let nq = model.info().nq();
+    let x = state.inputs();
+    let (mut m, mut b) = (vec![0.0; nq * nq], vec![0.0; nq]);
+    model.mass_matrix_and_bias(&x, &mut m, &mut b); // warm-up
+    let start = Instant::now();
+    for _ in 0..n {
+        model.mass_matrix_and_bias(std::hint::black_box(&x), &mut m, &mut b);
+        std::hint::black_box(&m);
+    }
+    start.elapsed().as_nanos() as f64 / n as f64
+}

@@ -1,0 +1,30 @@
+//! `tram generate FILE [-o OUT] [--stats]`: the generated Rust of a spec, for inspection.
+use super::CliError;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct GenerateArgs {
+    /// The model spec file (TOML).
+    pub file: PathBuf,
+    /// Write the code to this file instead of standard output.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Print lines and operation counts per generated function (to stderr when the code goes
+    /// to stdout).
+    #[arg(long)]
+    pub stats: bool,
+}
+
+pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
+    let model = super::check::load(&args.file)?;
+    let generated = codegen::generate(&model, &args.file.display().to_string());
+    match &args.output {
+        Some(path) => super::write_atomically(path, generated.code.as_bytes())?,
+        None => print!("{}", generated.code),
+    }
+    if args.stats {
+        let table: String = generated.stats.iter().map(|s| format!("{s}\n")).collect();
+        if args.output.is_some() { print!("{table}") } else { eprint!("{table}") }
+    }
+    Ok(())
+}

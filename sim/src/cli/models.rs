@@ -1,0 +1,46 @@
+//! `tram models`: the models compiled in.
+use super::CliError;
+use model_api::Dynamics;
+
+pub fn run() -> Result<(), CliError> {
+    println!("{:<20} {:>4} {:>11} {:>4}  coordinates", "model", "nq", "constraints", "dof");
+    for &(name, _, make) in generated::MODELS {
+        let model = make();
+        let info = model.info();
+        let m = model.constraint_count();
+        let dof = info.nq().saturating_sub(m);
+        println!("{:<20} {:>4} {:>11} {:>4}  {}", name, info.nq(), m, dof, info.coordinates.join(" "));
+    }
+    Ok(())
+}
+
+/// Resolves a model argument: a compiled-in model name, or a spec file path.
+pub enum ModelArg {
+    Compiled(&'static str),
+    File(std::path::PathBuf),
+}
+
+impl ModelArg {
+    pub fn parse(arg: &str) -> Result<ModelArg, CliError> {
+        if let Some(name) = generated::names().into_iter().find(|n| *n == arg) {
+            return Ok(ModelArg::Compiled(name));
+        }
+        let path = std::path::Path::new(arg);
+        if path.exists() || arg.ends_with(".toml") {
+            return Ok(ModelArg::File(path.to_path_buf()));
+        }
+        Err(CliError::input(format!(
+            "unknown model `{arg}`: not a compiled-in model ({}) nor a spec file",
+            generated::names().join(", ")
+        )))
+    }
+
+    /// The validated spec model (for the numeric and interpreted engines).
+    pub fn spec(&self) -> Result<model_spec::Model, CliError> {
+        let path = match self {
+            ModelArg::File(p) => p.clone(),
+            ModelArg::Compiled(name) => generated::spec_path(name).expect("compiled models have a spec").into(),
+        };
+        super::check::load(&path)
+    }
+}
