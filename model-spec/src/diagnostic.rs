@@ -1,0 +1,256 @@
+//! Diagnostics: what is wrong, where (file:line:column), and how to fix it.
+
+use std::fmt;
+use std::ops::Range;
+
+/// One error in a spec file. `line` and `column` are 1-based (0 when there is no position,
+/// e.g. a file that cannot be read); the column counts characters, not bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+    pub help: Option<String>,
+    /// The text of the source line, for the caret display (`None` without a position).
+    pub source_line: Option<String>,
+    /// Width of the underlined span, in characters (at least 1).
+    pub width: usize,
+}
+
+/// All errors found in a spec, in the order they were found.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl Diagnostics {
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+    pub fn iter(&self) -> std::slice::Iter<'_, Diagnostic> {
+        self.0.iter()
+    }
+}
+
+impl<'a> IntoIterator for &'a Diagnostics {
+    type Item = &'a Diagnostic;
+    type IntoIter = std::slice::Iter<'a, Diagnostic>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "{}:{}:{}: error: {}", self.file, self.line, self.column, self.message)?;
+        if let Some(src) = &self.source_line {
+            let gutter = self.line.to_string();
+            let pad = " ".repeat(gutter.len());
+            let indent: String = src
+                .chars()
+                .take(self.column.saturating_sub(1))
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
+            writeln!(f, "{pad} |")?;
+            writeln!(f, "{gutter} | {src}")?;
+            writeln!(f, "{pad} | {indent}{}", "^".repeat(self.width.max(1)))?;
+        }
+        if let Some(help) = &self.help {
+            writeln!(f, "  = help: {help}")?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, d) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{d}")?;
+        }
+        let n = self.0.len();
+        write!(f, "{} error{} found", n, if n == 1 { "" } else { "s" })
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
+/// Index of a loaded file in [`Sources`].
+pub type FileId = usize;
+
+/// The texts of every file read, so that byte spans can become line:column at the end.
+#[derive(Debug, Default)]
+pub struct Sources {
+    files: Vec<(String, String)>,
+}
+
+impl Sources {
+    pub fn add(&mut self, name: &str, text: &str) -> FileId {
+        self.files.push((name.to_string(), text.to_string()));
+        self.files.len() - 1
+    }
+    pub fn name(&self, id: FileId) -> &str {
+        &self.files[id].0
+    }
+    pub fn text(&self, id: FileId) -> &str {
+        &self.files[id].1
+    }
+}
+
+/// An error still in byte offsets.
+#[derive(Debug, Clone)]
+pub struct Report {
+    pub file: FileId,
+    pub span: Option<Range<usize>>,
+    pub message: String,
+    pub help: Option<String>,
+}
+
+/// Collects reports while the spec is checked.
+#[derive(Debug, Default)]
+pub struct Sink {
+    pub reports: Vec<Report>,
+    /// Errors about files that could not be read: a name, no position.
+    pub unreadable: Vec<(String, String)>,
+}
+
+impl Sink {
+    pub fn error(&mut self, file: FileId, span: Range<usize>, message: impl Into<String>) {
+        self.push(file, Some(span), message.into(), None);
+    }
+    pub fn error_help(
+        &mut self,
+        file: FileId,
+        span: Range<usize>,
+        message: impl Into<String>,
+        help: impl Into<String>,
+    ) {
+        self.push(file, Some(span), message.into(), Some(help.into()));
+    }
+    pub fn error_opt_help(
+        &mut self,
+        file: FileId,
+        span: Range<usize>,
+        message: impl Into<String>,
+        help: Option<String>,
+    ) {
+        self.push(file, Some(span), message.into(), help);
+    }
+    fn push(&mut self, file: FileId, span: Option<Range<usize>>, message: String, help: Option<String>) {
+        self.reports.push(Report { file, span, message, help });
+    }
+    pub fn is_empty(&self) -> bool {
+        self.reports.is_empty() && self.unreadable.is_empty()
+    }
+    pub fn count(&self) -> usize {
+        self.reports.len() + self.unreadable.len()
+    }
+    pub fn finish(self, sources: &Sources) -> Diagnostics {
+        let mut out: Vec<Diagnostic> = self
+            .unreadable
+            .into_iter()
+            .map(|(file, message)| Diagnostic {
+                file,
+                line: 0,
+                column: 0,
+                message,
+                help: None,
+                source_line: None,
+                width: 1,
+            })
+            .collect();
+        out.extend(self.reports.into_iter().map(|r| locate(&r, sources)));
+        Diagnostics(out)
+    }
+}
+
+fn locate(r: &Report, sources: &Sources) -> Diagnostic {
+    let text = sources.text(r.file);
+    let (line, column, source_line, width) = match &r.span {
+        Some(span) => position(text, span.clone()),
+        None => (0, 0, None, 1),
+    };
+    Diagnostic {
+        file: sources.name(r.file).to_string(),
+        line,
+        column,
+        message: r.message.clone(),
+        help: r.help.clone(),
+        source_line,
+        width,
+    }
+}
+
+/// 1-based line and column (in characters) of a byte span, the line's text and the
+/// underline width (clipped to the line).
+pub fn position(text: &str, span: Range<usize>) -> (usize, usize, Option<String>, usize) {
+    let start = floor_boundary(text, span.start.min(text.len()));
+    let end = floor_boundary(text, span.end.clamp(start, text.len()));
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line = text[..start].matches('\n').count() + 1;
+    let column = text[line_start..start].chars().count() + 1;
+    let src = text[line_start..line_end].trim_end_matches('\r').to_string();
+    let width = text[start..end.min(line_end).max(start)].chars().count().max(1);
+    (line, column, Some(src), width)
+}
+
+fn floor_boundary(text: &str, mut i: usize) -> usize {
+    while i > 0 && !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// The closest of `candidates` to `name`, if it is close enough to be a likely typo.
+pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let limit = (name.chars().count().div_ceil(3)).clamp(1, 3);
+    candidates
+        .into_iter()
+        .map(|c| (levenshtein(name, c), c))
+        .filter(|(d, c)| *d <= limit && *c != name)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c.to_string())
+}
+
+/// "did you mean `x`?" or `None`.
+pub fn hint<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    did_you_mean(name, candidates).map(|c| format!("did you mean `{c}`?"))
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positions_are_one_based_characters() {
+        let (l, c, src, w) = position("ab\nçd = 1\n", 6..7);
+        assert_eq!((l, c, w), (2, 3, 1));
+        assert_eq!(src.as_deref(), Some("çd = 1"));
+    }
+
+    #[test]
+    fn suggestions() {
+        assert_eq!(did_you_mean("lnik1", ["link1", "link2", "ground"]), Some("link1".into()));
+        assert_eq!(did_you_mean("zzzz", ["link1"]), None);
+    }
+}

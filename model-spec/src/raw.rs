@@ -1,0 +1,377 @@
+//! The spec text as written: a serde schema that keeps the source span of every value.
+//!
+//! Nothing here is checked beyond types and field names (`deny_unknown_fields`), so that
+//! TOML reports exact positions for those; meaning is checked in `validate`. Tagged
+//! enums are avoided on purpose: serde buffers their content and the spans are lost, so
+//! the force and constraint kinds are flat structs whose fields are checked per `type`.
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde_spanned::Spanned;
+use std::fmt;
+
+pub type S<T> = Spanned<T>;
+
+/// A scalar: a number or an expression over parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Scalar {
+    Num(f64),
+    Text(String),
+}
+
+pub type Vec3 = [S<Scalar>; 3];
+
+/// A whole file: a model or a part.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct File {
+    pub model: Option<S<ModelSection>>,
+    #[serde(default)]
+    pub parameters: Entries<Param>,
+    #[serde(default)]
+    pub include: Vec<S<Include>>,
+    #[serde(default)]
+    pub body: Vec<S<Body>>,
+    #[serde(default)]
+    pub sensor: Vec<S<Sensor>>,
+    #[serde(default)]
+    pub force: Vec<S<Force>>,
+    #[serde(default)]
+    pub constraint: Vec<S<Constraint>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    pub name: Option<S<String>>,
+    pub gravity: Option<Vec3>,
+}
+
+/// A parameter value: `1.0`, `"l1 / 2"` or `{ value = ..., runtime = true }`.
+#[derive(Debug, Clone)]
+pub struct Param {
+    pub value: S<Scalar>,
+    pub runtime: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Include {
+    pub file: S<String>,
+    pub prefix: Option<S<String>>,
+    #[serde(default)]
+    pub parameters: Entries<Param>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    pub name: S<String>,
+    pub parent: S<String>,
+    pub mass: Option<S<Scalar>>,
+    pub com: Option<Vec3>,
+    pub inertia: Option<S<Inertia>>,
+    pub joint: Option<S<Joint>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Inertia {
+    pub ixx: Option<S<Scalar>>,
+    pub iyy: Option<S<Scalar>>,
+    pub izz: Option<S<Scalar>>,
+    pub ixy: Option<S<Scalar>>,
+    pub ixz: Option<S<Scalar>>,
+    pub iyz: Option<S<Scalar>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Joint {
+    #[serde(rename = "type")]
+    pub kind: Option<S<String>>,
+    pub position: Option<Vec3>,
+    #[serde(default)]
+    pub rotation: Vec<S<Rotation>>,
+    #[serde(default)]
+    pub motions: Vec<S<Motion>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rotation {
+    pub axis: S<Axis>,
+    pub angle: S<Scalar>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    pub rotate: Option<S<Axis>>,
+    pub translate: Option<S<Axis>>,
+    pub coordinate: S<String>,
+    pub driven: Option<bool>,
+}
+
+/// An axis as written: a name (`"x"`, `"-y"`) or three numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Axis {
+    Named(String),
+    Vector(Vec<f64>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensor {
+    pub name: S<String>,
+    pub body: S<String>,
+    pub position: Option<Vec3>,
+    #[serde(default)]
+    pub rotation: Vec<S<Rotation>>,
+}
+
+/// A point or frame on a body.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Attachment {
+    pub body: S<String>,
+    pub position: Option<Vec3>,
+    #[serde(default)]
+    pub rotation: Vec<S<Rotation>>,
+}
+
+/// Every field of every force kind; `validate` checks which belong to `type`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Force {
+    pub name: S<String>,
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub a: Option<S<Attachment>>,
+    pub b: Option<S<Attachment>>,
+    pub coordinate: Option<S<String>>,
+    pub stiffness: Option<S<ScalarOrVec>>,
+    pub damping: Option<S<ScalarOrVec>>,
+    pub free_length: Option<S<Scalar>>,
+    pub rest: Option<S<Scalar>>,
+    pub rotational_stiffness: Option<S<ScalarOrVec>>,
+    pub rotational_damping: Option<S<ScalarOrVec>>,
+}
+
+/// `stiffness` is a scalar for a spring and three values for a bushing.
+#[derive(Debug)]
+pub enum ScalarOrVec {
+    One(S<Scalar>),
+    Three(Box<Vec3>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constraint {
+    pub name: S<String>,
+    #[serde(rename = "type")]
+    pub kind: S<String>,
+    pub a: S<Attachment>,
+    pub b: S<Attachment>,
+    pub length: Option<S<Scalar>>,
+    pub components: Option<Vec<S<String>>>,
+}
+
+/// Parses a whole file. The error carries toml's message and byte span.
+pub fn parse_file(text: &str) -> Result<File, toml::de::Error> {
+    toml::from_str(text)
+}
+
+// ---- hand-written deserializers (they keep the inner values' spans) ----
+
+/// A table kept in file order, with the span of every key.
+#[derive(Debug)]
+pub struct Entries<T>(pub Vec<(S<String>, S<T>)>);
+
+impl<T> Default for Entries<T> {
+    fn default() -> Self {
+        Entries(Vec::new())
+    }
+}
+
+struct EntriesVisitor<T>(std::marker::PhantomData<T>);
+
+impl<'de, T: Deserialize<'de>> Visitor<'de> for EntriesVisitor<T> {
+    type Value = Entries<T>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a table of name = value")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Entries<T>, A::Error> {
+        let mut v = Vec::new();
+        while let Some(k) = map.next_key::<S<String>>()? {
+            v.push((k, map.next_value::<S<T>>()?));
+        }
+        Ok(Entries(v))
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Entries<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Entries<T>, D::Error> {
+        d.deserialize_map(EntriesVisitor(std::marker::PhantomData))
+    }
+}
+
+struct ScalarVisitor;
+
+impl<'de> Visitor<'de> for ScalarVisitor {
+    type Value = Scalar;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number or an expression string")
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Scalar, E> {
+        Ok(Scalar::Num(v as f64))
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Scalar, E> {
+        Ok(Scalar::Num(v as f64))
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Scalar, E> {
+        Ok(Scalar::Num(v))
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Scalar, E> {
+        Ok(Scalar::Text(v.to_string()))
+    }
+}
+
+impl<'de> Deserialize<'de> for Scalar {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Scalar, D::Error> {
+        d.deserialize_any(ScalarVisitor)
+    }
+}
+
+struct ParamVisitor;
+
+impl<'de> Visitor<'de> for ParamVisitor {
+    type Value = Param;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number, an expression string or a table { value = ..., runtime = true }")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Param, A::Error> {
+        let mut value = None;
+        let mut runtime = None;
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "value" => value = Some(map.next_value::<S<Scalar>>()?),
+                "runtime" => runtime = Some(map.next_value::<bool>()?),
+                other => {
+                    return Err(de::Error::unknown_field(other, &["value", "runtime"]));
+                }
+            }
+        }
+        let value = value.ok_or_else(|| de::Error::missing_field("value"))?;
+        Ok(Param { value, runtime })
+    }
+}
+
+impl<'de> Deserialize<'de> for Param {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Param, D::Error> {
+        // A bare scalar arrives through `Spanned<Scalar>` so that its span is kept.
+        let any = d.deserialize_any(ParamOrScalar)?;
+        Ok(any)
+    }
+}
+
+/// Accepts either form; a bare scalar gets an empty span that `Param` callers replace by
+/// the span of the whole value (see [`with_outer_span`]).
+struct ParamOrScalar;
+
+impl<'de> Visitor<'de> for ParamOrScalar {
+    type Value = Param;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        ParamVisitor.expecting(f)
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Param, E> {
+        Ok(bare(Scalar::Num(v as f64)))
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Param, E> {
+        Ok(bare(Scalar::Num(v as f64)))
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Param, E> {
+        Ok(bare(Scalar::Num(v)))
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Param, E> {
+        Ok(bare(Scalar::Text(v.to_string())))
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Param, A::Error> {
+        ParamVisitor.visit_map(map)
+    }
+}
+
+fn bare(s: Scalar) -> Param {
+    Param { value: Spanned::new(0..0, s), runtime: None }
+}
+
+/// A bare scalar parameter knows its span only from the enclosing `Spanned<Param>`.
+pub fn with_outer_span(p: &S<Param>) -> Param {
+    let mut inner = p.get_ref().clone();
+    if inner.value.span().is_empty() {
+        inner.value = Spanned::new(p.span(), inner.value.get_ref().clone());
+    }
+    inner
+}
+
+struct AxisVisitor;
+
+impl<'de> Visitor<'de> for AxisVisitor {
+    type Value = Axis;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("an axis: \"x\", \"y\", \"z\" (optionally with a leading -) or [ax, ay, az]")
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Axis, E> {
+        Ok(Axis::Named(v.to_string()))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Axis, A::Error> {
+        let mut v = Vec::new();
+        while let Some(x) = seq.next_element::<f64>()? {
+            v.push(x);
+        }
+        Ok(Axis::Vector(v))
+    }
+}
+
+impl<'de> Deserialize<'de> for Axis {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Axis, D::Error> {
+        d.deserialize_any(AxisVisitor)
+    }
+}
+
+struct ScalarOrVecVisitor;
+
+impl<'de> Visitor<'de> for ScalarOrVecVisitor {
+    type Value = ScalarOrVec;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number, an expression string or an array of three of them")
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScalarOrVec, E> {
+        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v as f64))))
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScalarOrVec, E> {
+        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v as f64))))
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScalarOrVec, E> {
+        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v))))
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<ScalarOrVec, E> {
+        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Text(v.to_string()))))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<ScalarOrVec, A::Error> {
+        let mut v: Vec<S<Scalar>> = Vec::new();
+        while let Some(x) = seq.next_element::<S<Scalar>>()? {
+            v.push(x);
+        }
+        let n = v.len();
+        let arr: [S<Scalar>; 3] =
+            v.try_into().map_err(|_| de::Error::invalid_length(n, &"an array of three values"))?;
+        Ok(ScalarOrVec::Three(Box::new(arr)))
+    }
+}
+
+impl<'de> Deserialize<'de> for ScalarOrVec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ScalarOrVec, D::Error> {
+        d.deserialize_any(ScalarOrVecVisitor)
+    }
+}
