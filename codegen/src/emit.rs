@@ -54,11 +54,17 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
 
     let mass_targets = || {
         let pairs = (0..nq).flat_map(|i| (0..=i).map(move |j| (i, j)));
-        pairs.map(|(i, j)| if i == j { vec![quote!(m[#i * NQ + #j])] } else { vec![quote!(m[#i * NQ + #j]), quote!(m[#j * NQ + #i])] })
+        pairs.map(move |(i, j)| {
+            let (ij, ji) = (index(i * nq + j), index(j * nq + i));
+            if i == j { vec![quote!(m[#ij])] } else { vec![quote!(m[#ij]), quote!(m[#ji])] }
+        })
     };
     let vec_targets = |name: &str, n: usize| {
         let id = format_ident!("{}", name);
-        (0..n).map(move |i| vec![quote!(#id[#i])]).collect::<Vec<_>>()
+        (0..n).map(move |i| {
+            let i = index(i);
+            vec![quote!(#id[#i])]
+        }).collect::<Vec<_>>()
     };
     let sensor_targets: Vec<Vec<TokenStream>> = (0..eq.sensors.len())
         .flat_map(|s| (0..sensor_len).map(move |r| vec![sensor_target(s, r)]))
@@ -86,12 +92,12 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
     let sensors_body = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
 
     let name = &model.name;
-    let (ncoord, nd, np, ns) = (nq, info.driven.len(), info.parameters.len(), info.sensors.len());
+    let (ncoord, nd, np, ns) = (index(nq), index(info.driven.len()), index(info.parameters.len()), index(info.sensors.len()));
     let coords = &info.coordinates;
     let driven = &info.driven;
     let sensors = &info.sensors;
     let (pnames, pvalues): (Vec<&String>, Vec<Literal>) = info.parameters.iter().map(|(n, v)| (n, float_literal(*v))).unzip();
-    let bodies = info.bodies;
+    let bodies = index(info.bodies);
     let doc = format!("Equations of motion of the `{name}` model, generated from `{source}`.");
     let items = quote! {
         use model_api::{Dynamics, GeneratedModel, Inputs, ModelInfo, SensorKinematics};
@@ -172,7 +178,7 @@ fn sensor_target(s: usize, r: usize) -> TokenStream {
         18..24 => ("acceleration_bias", r - 18),
         _ => ("jacobian", r - SENSOR_HEADER),
     };
-    let f = format_ident!("{}", field);
+    let (f, s, i) = (format_ident!("{}", field), index(s), index(i));
     quote!(sensors[#s].#f[#i])
 }
 
@@ -308,21 +314,26 @@ fn input_ident(input: Input) -> Ident {
     }
 }
 
+/// An index as an unsuffixed literal (`3`, not `3usize`), for readable code.
+fn index(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
 fn input_source(input: Input) -> TokenStream {
     match input {
         Input::Q(i) => {
-            let i = i as usize;
+            let i = index(i as usize);
             quote!(x.q[#i])
         }
         Input::Qd(i) => {
-            let i = i as usize;
+            let i = index(i as usize);
             quote!(x.qd[#i])
         }
         Input::Driven(i) => driven_source(i, 0),
         Input::DrivenRate(i) => driven_source(i, 1),
         Input::DrivenAcc(i) => driven_source(i, 2),
         Input::Param(i) => {
-            let i = i as usize;
+            let i = index(i as usize);
             quote!(x.params[#i])
         }
         Input::Time => quote!(x.t),
@@ -330,7 +341,7 @@ fn input_source(input: Input) -> TokenStream {
 }
 
 fn driven_source(i: u16, k: usize) -> TokenStream {
-    let i = i as usize;
+    let (i, k) = (index(i as usize), index(k));
     quote!(x.driven[#i][#k])
 }
 
@@ -371,7 +382,8 @@ pub fn type_name(model: &str) -> String {
 /// A valid module identifier from a model name.
 pub fn module_name(model: &str) -> String {
     let mut s: String = model.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) || syn::parse_str::<Ident>(&s).is_err() {
+    let reserved = ["gen", "try", "async", "await", "dyn", "abstract", "become", "box", "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield"];
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) || reserved.contains(&s.as_str()) || syn::parse_str::<Ident>(&s).is_err() {
         s.insert_str(0, "model_");
     }
     s

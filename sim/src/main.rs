@@ -33,7 +33,11 @@ fn main() {
         Command::Contact(args) => cli::contact::run(args),
     };
     if let Err(e) = result {
-        eprintln!("error: {e}");
+        if e.formatted {
+            eprintln!("{e}");
+        } else {
+            eprintln!("error: {e}");
+        }
         std::process::exit(e.code);
     }
 }

@@ -30,5 +30,5 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
 
 /// Loads and validates a spec file; diagnostics become an input error (exit 2).
 pub fn load(path: &Path) -> Result<model_spec::Model, CliError> {
-    model_spec::load(path).map_err(|d| CliError::input(d.to_string()))
+    model_spec::load(path).map_err(|d| CliError::diagnostics(d.to_string()))
 }

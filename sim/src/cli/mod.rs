@@ -12,16 +12,22 @@ use std::fmt;
 pub struct CliError {
     pub code: i32,
     pub message: String,
+    /// The message is complete diagnostics (with locations): print it as it is.
+    pub formatted: bool,
 }
 
 impl CliError {
     /// Bad input from the user (exit code 2).
     pub fn input(message: impl Into<String>) -> Self {
-        CliError { code: 2, message: message.into() }
+        CliError { code: 2, message: message.into(), formatted: false }
+    }
+    /// Spec diagnostics, already formatted with file:line:column (exit code 2).
+    pub fn diagnostics(text: impl Into<String>) -> Self {
+        CliError { code: 2, message: text.into(), formatted: true }
     }
     /// A failure while running (exit code 1).
     pub fn failure(message: impl Into<String>) -> Self {
-        CliError { code: 1, message: message.into() }
+        CliError { code: 1, message: message.into(), formatted: false }
     }
 }
 

@@ -1,6 +1,5 @@
 //! `tram models`: the models compiled in.
 use super::CliError;
-use model_api::Dynamics;
 
 pub fn run() -> Result<(), CliError> {
     println!("{:<20} {:>4} {:>11} {:>4}  coordinates", "model", "nq", "constraints", "dof");

@@ -1,0 +1,199 @@
+//! The generated code against the numeric engine and the graph interpreter, on every
+//! compiled-in model; sensor Jacobians against finite differences; determinism.
+use codegen::{InterpretedModel, NumericModel};
+use model_api::{Dynamics, Inputs, SensorKinematics};
+
+struct Rng(u64);
+impl Rng {
+    /// Uniform in [-1, 1).
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// A random state: coordinates within +-1.2 (rad or m), rates within +-2, driven inputs and
+/// runtime parameters (within 20% of their defaults) random too.
+#[derive(Clone)]
+struct State {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    driven: Vec<[f64; 3]>,
+    params: Vec<f64>,
+}
+
+impl State {
+    fn random(model: &dyn Dynamics, rng: &mut Rng) -> State {
+        let info = model.info();
+        let nq = info.nq();
+        State {
+            q: (0..nq).map(|_| 1.2 * rng.next()).collect(),
+            qd: (0..nq).map(|_| 2.0 * rng.next()).collect(),
+            driven: info.driven.iter().map(|_| [rng.next(), rng.next(), rng.next()]).collect(),
+            params: info.parameters.iter().map(|p| p.1 * (1.0 + 0.2 * rng.next())).collect(),
+        }
+    }
+    fn inputs(&self) -> Inputs<'_> {
+        Inputs { q: &self.q, qd: &self.qd, driven: &self.driven, t: 0.3, params: &self.params }
+    }
+}
+
+/// Everything a model computes at a state, flattened.
+fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
+    let info = model.info();
+    let nq = info.nq();
+    let (mut m, mut b, mut f) = (vec![0.0; nq * nq], vec![0.0; nq], vec![0.0; nq]);
+    let (mut m2, mut b2) = (vec![0.0; nq * nq], vec![0.0; nq]);
+    model.mass_matrix(x, &mut m);
+    model.bias(x, &mut b);
+    model.mass_matrix_and_bias(x, &mut m2, &mut b2);
+    model.forces(x, &mut f);
+    let mut s = vec![SensorKinematics::new(nq); info.sensors.len()];
+    model.sensors(x, &mut s);
+    let sensors = s.iter().flat_map(|k| {
+        k.position.iter().chain(&k.rotation).chain(&k.velocity).chain(&k.angular_velocity).chain(&k.acceleration_bias).chain(&k.jacobian).copied().collect::<Vec<_>>()
+    });
+    vec![("M", m), ("bias", b), ("M (with bias)", m2), ("bias (with M)", b2), ("forces", f), ("sensors", sensors.collect())]
+}
+
+fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
+    let scale = b.iter().fold(1e-300f64, |s, x| s.max(x.abs()));
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!((x - y).abs() <= rel * scale, "{what}[{i}]: {x} vs {y} (scale {scale:e})");
+    }
+}
+
+fn engines(name: &str) -> (Box<dyn Dynamics>, NumericModel, InterpretedModel) {
+    let spec = model_spec::load(generated::spec_path(name).unwrap().as_ref()).expect("compiled-in spec loads");
+    (generated::by_name(name).unwrap(), NumericModel::new(spec.clone()), InterpretedModel::new(&spec))
+}
+
+#[test]
+fn every_model_is_compiled_in() {
+    let names = generated::names();
+    for expected in ["double_pendulum", "free_body", "spatial_chain", "bogie_tree"] {
+        assert!(names.contains(&expected), "{expected} missing from {names:?}");
+    }
+}
+
+#[test]
+fn generated_numeric_and_interpreted_agree_on_every_model() {
+    for name in generated::names() {
+        let (generated, numeric, interpreted) = engines(name);
+        let mut rng = Rng(42);
+        for _ in 0..100 {
+            let s = State::random(generated.as_ref(), &mut rng);
+            let x = s.inputs();
+            let reference = outputs(&numeric, &x);
+            for (engine, out) in [("generated", outputs(generated.as_ref(), &x)), ("interpreted", outputs(&interpreted, &x))] {
+                for ((what, a), (_, b)) in out.iter().zip(&reference) {
+                    assert_close(a, b, 1e-10, &format!("{name}: {engine} {what}"));
+                }
+            }
+        }
+    }
+}
+
+fn sensors_at(model: &dyn Dynamics, s: &State) -> Vec<SensorKinematics> {
+    let mut out = vec![SensorKinematics::new(model.info().nq()); model.info().sensors.len()];
+    model.sensors(&s.inputs(), &mut out);
+    out
+}
+
+#[test]
+fn sensor_velocities_are_jacobian_times_rates_plus_the_driven_part() {
+    for name in generated::names() {
+        let model = generated::by_name(name).unwrap();
+        let nq = model.info().nq();
+        let mut rng = Rng(7);
+        for _ in 0..20 {
+            let s = State::random(model.as_ref(), &mut rng);
+            let moving = sensors_at(model.as_ref(), &s);
+            let still = sensors_at(model.as_ref(), &State { qd: vec![0.0; nq], ..s.clone() });
+            for (k, (a, b)) in moving.iter().zip(&still).enumerate() {
+                let jq: Vec<f64> = (0..6).map(|r| (0..nq).map(|c| a.jacobian[r * nq + c] * s.qd[c]).sum()).collect();
+                let twist: Vec<f64> = a.velocity.iter().chain(&a.angular_velocity).copied().collect();
+                let driven: Vec<f64> = b.velocity.iter().chain(&b.angular_velocity).copied().collect();
+                let expected: Vec<f64> = jq.iter().zip(&driven).map(|(j, d)| j + d).collect();
+                assert_close(&twist, &expected, 1e-12, &format!("{name}: sensor {k} twist"));
+            }
+        }
+    }
+}
+
+#[test]
+fn sensor_jacobians_match_finite_differences_of_poses() {
+    let h = 1e-6;
+    for name in generated::names() {
+        let model = generated::by_name(name).unwrap();
+        let nq = model.info().nq();
+        let mut rng = Rng(9);
+        for _ in 0..10 {
+            let s = State::random(model.as_ref(), &mut rng);
+            let at = sensors_at(model.as_ref(), &s);
+            for c in 0..nq {
+                let shifted = |d: f64| {
+                    let mut q = s.q.clone();
+                    q[c] += d;
+                    sensors_at(model.as_ref(), &State { q, ..s.clone() })
+                };
+                let (plus, minus) = (shifted(h), shifted(-h));
+                for k in 0..at.len() {
+                    let dp: Vec<f64> = (0..3).map(|r| (plus[k].position[r] - minus[k].position[r]) / (2.0 * h)).collect();
+                    // angular: vee(dR/dq R^T)
+                    let dr = |i: usize, j: usize| (plus[k].rotation[3 * i + j] - minus[k].rotation[3 * i + j]) / (2.0 * h);
+                    let r = |i: usize, j: usize| at[k].rotation[3 * i + j];
+                    let w = |i: usize, j: usize| (0..3).map(|m| dr(i, m) * r(j, m)).sum::<f64>();
+                    let dw = [w(2, 1), w(0, 2), w(1, 0)];
+                    let col: Vec<f64> = (0..6).map(|row| at[k].jacobian[row * nq + c]).collect();
+                    let fd: Vec<f64> = dp.iter().chain(&dw).copied().collect();
+                    for (a, b) in col.iter().zip(&fd) {
+                        assert!((a - b).abs() < 1e-7 * (1.0 + b.abs()), "{name}: sensor {k} d/dq{c}: J {a} vs FD {b}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn sensor_acceleration_bias_is_the_derivative_of_velocity_along_the_motion() {
+    // With q'' = 0 and driven accelerations zero, a = J' q' = d/dt v(q + t q', q').
+    let h = 1e-6;
+    for name in generated::names() {
+        let model = generated::by_name(name).unwrap();
+        let mut rng = Rng(13);
+        for _ in 0..10 {
+            let mut s = State::random(model.as_ref(), &mut rng);
+            s.driven.iter_mut().for_each(|d| *d = [d[0], 0.0, 0.0]);
+            let moved = |t: f64| {
+                let q = s.q.iter().zip(&s.qd).map(|(q, v)| q + t * v).collect();
+                sensors_at(model.as_ref(), &State { q, ..s.clone() })
+            };
+            let (at, plus, minus) = (sensors_at(model.as_ref(), &s), moved(h), moved(-h));
+            for k in 0..at.len() {
+                let twist = |x: &SensorKinematics| -> Vec<f64> { x.velocity.iter().chain(&x.angular_velocity).copied().collect() };
+                let (tp, tm) = (twist(&plus[k]), twist(&minus[k]));
+                for r in 0..6 {
+                    let fd = (tp[r] - tm[r]) / (2.0 * h);
+                    let a = at[k].acceleration_bias[r];
+                    assert!((a - fd).abs() < 1e-6 * (1.0 + fd.abs()), "{name}: sensor {k} bias[{r}]: {a} vs FD {fd}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn generation_is_deterministic_and_matches_the_build() {
+    for &(name, spec, _) in generated::MODELS {
+        let model = model_spec::load(spec.as_ref()).unwrap();
+        let file = std::path::Path::new(spec).file_name().unwrap().to_string_lossy().to_string();
+        let source = format!("model-spec/models/{file}");
+        let first = codegen::generate(&model, &source).code;
+        let second = codegen::generate(&model, &source).code;
+        assert_eq!(first, second, "{name}: two generations differ");
+        let built = std::fs::read_to_string(format!("{}/models/{}.rs", env!("OUT_DIR"), codegen::emit::module_name(name))).unwrap();
+        assert_eq!(first, built, "{name}: the compiled code is not what the generator produces now");
+    }
+}
