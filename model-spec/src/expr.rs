@@ -242,8 +242,9 @@ impl Parser {
             Tok::Ident(name) => self.name(name, span),
             Tok::Op('(') => {
                 let inner = self.sum()?;
+                let close = self.span();
                 self.expect(')', "a closing parenthesis `)`")?;
-                Ok(inner)
+                Ok(Ast { span: span.start..close.end, ..inner })
             }
             Tok::End => err(span, "the expression ends too early", Some("an operand is missing".into())),
             Tok::Op(c) => err(span, format!("unexpected `{c}`"), Some("an operand is missing".into())),

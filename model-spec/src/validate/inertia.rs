@@ -63,7 +63,10 @@ mod tests {
 
     #[test]
     fn rules() {
-        assert!(check_inertia(1.0, [1.0, 2.0, 3.0, 0.1, -0.2, 0.05]).is_ok());
+        assert!(check_inertia(1.0, [1.0, 2.0, 2.5, 0.1, -0.2, 0.05]).is_ok());
+        // diag(1, 2, 3) is a flat plate: any product of inertia pushes it past the limit.
+        assert!(check_inertia(1.0, [1.0, 2.0, 3.0, 0.1, -0.2, 0.05]).is_err());
+        assert!(check_inertia(1.0, [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]).is_ok());
         assert!(check_inertia(1.0, [1.0, 1.0, 3.0, 0.0, 0.0, 0.0]).is_err());
         assert!(check_inertia(1.0, [1.0, 1.0, 1.0, 2.0, 0.0, 0.0]).is_err());
         assert!(check_inertia(0.0, [0.0; 6]).is_ok());
