@@ -59,3 +59,15 @@ impl Dynamics for NumericModel {
         }
     }
 }
+
+impl NumericModel {
+    /// (kinetic, potential) mechanical energy at a state (gravity and springs).
+    pub fn energy(&self, x: &Inputs) -> (f64, f64) {
+        let [q, qd, qdd] = slot_arrays(x);
+        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
+        self.with_mechanism(x.params, |mech| crate::formalism::energy::energy(&self.model, mech, jv))
+    }
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+}

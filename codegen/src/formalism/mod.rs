@@ -1,5 +1,6 @@
 //! The multibody formalism, generic over the scalar type (numeric `f64` or symbolic `Sym`).
 pub mod dynamics;
+pub mod energy;
 pub mod forces;
 pub mod kinematics;
 pub mod mechanism;
