@@ -208,10 +208,14 @@ fn floor_boundary(text: &str, mut i: usize) -> usize {
 
 /// The closest of `candidates` to `name`, if it is close enough to be a likely typo.
 pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    // A one-letter name is as close to every other one-letter name: no useful guess.
+    if name.chars().count() < 2 {
+        return None;
+    }
     let limit = (name.chars().count().div_ceil(3)).clamp(1, 3);
     candidates
         .into_iter()
-        .map(|c| (levenshtein(name, c), c))
+        .map(|c| (distance(name, c), c))
         .filter(|(d, c)| *d <= limit && *c != name)
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c.to_string())
@@ -220,6 +224,16 @@ pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str
 /// "did you mean `x`?" or `None`.
 pub fn hint<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
     did_you_mean(name, candidates).map(|c| format!("did you mean `{c}`?"))
+}
+
+/// Edit distance, except that a plural or an abbreviation (`bodies`, `bod` for `body`)
+/// counts as one edit.
+fn distance(a: &str, b: &str) -> usize {
+    let common = a.chars().zip(b.chars()).take_while(|(x, y)| x == y).count();
+    if common >= 3 && common + 1 >= a.chars().count().min(b.chars().count()) {
+        return 1;
+    }
+    levenshtein(a, b)
 }
 
 fn levenshtein(a: &str, b: &str) -> usize {
@@ -252,5 +266,6 @@ mod tests {
     fn suggestions() {
         assert_eq!(did_you_mean("lnik1", ["link1", "link2", "ground"]), Some("link1".into()));
         assert_eq!(did_you_mean("zzzz", ["link1"]), None);
+        assert_eq!(did_you_mean("bodies", ["model", "body", "sensor"]), Some("body".into()));
     }
 }

@@ -44,6 +44,11 @@ impl Ctx<'_> {
             let parent = parents[i].flatten().and_then(|p| new_id[p]);
             bodies.push(self.body(&items[i], parent, k, &mut coords, &mut seen));
         }
+        // Bodies cut off from the ground are still checked, so their errors show now.
+        let mut scratch = Vec::new();
+        for (item, _) in items.iter().zip(&new_id).filter(|(_, id)| id.is_none()) {
+            self.body(item, None, 0, &mut scratch, &mut seen);
+        }
         (bodies, coords)
     }
 
