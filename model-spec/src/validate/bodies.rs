@@ -47,6 +47,7 @@ impl Ctx<'_> {
         // Bodies cut off from the ground are still checked, so their errors show now.
         let mut scratch = Vec::new();
         for (item, _) in items.iter().zip(&new_id).filter(|(_, id)| id.is_none()) {
+            self.broken_bodies.insert(item.scope.define(item.raw.get_ref().name.get_ref()));
             self.body(item, None, 0, &mut scratch, &mut seen);
         }
         (bodies, coords)

@@ -14,7 +14,7 @@ use crate::expr;
 use crate::include::{Flat, Scope};
 use crate::model::*;
 use crate::raw::{self, S, Scalar};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
 /// Tolerance on the length of a unit axis.
@@ -36,6 +36,8 @@ pub(crate) struct Ctx<'a> {
     /// Final body ids (topological order).
     pub body_ids: HashMap<String, BodyId>,
     pub coord_ids: HashMap<String, CoordId>,
+    /// Bodies in error (no path to the ground): references to them are not errors again.
+    pub broken_bodies: HashSet<String>,
 }
 
 /// Builds the model, or reports why it cannot.
@@ -47,6 +49,7 @@ pub fn validate(flat: Flat, sources: &Sources, sink: &mut Sink, default_name: &s
         values: Vec::new(),
         body_ids: HashMap::new(),
         coord_ids: HashMap::new(),
+        broken_bodies: HashSet::new(),
     };
     let parameters = cx.parameters(&flat.params);
     let (name, gravity) = cx.model_section(flat.top, flat.model.as_ref(), default_name);
@@ -253,8 +256,8 @@ impl Ctx<'_> {
         if n == "ground" {
             return Ok(None);
         }
-        if let Some(full) = scope.resolve(n, |f| self.body_ids.contains_key(f)) {
-            return Ok(Some(self.body_ids[&full]));
+        if let Some(full) = scope.resolve(n, |f| self.body_ids.contains_key(f) || self.broken_bodies.contains(f)) {
+            return self.body_ids.get(&full).map(|&id| Some(id)).ok_or(());
         }
         let mut names = scope.visible(self.body_ids.keys().map(|k| k.as_str()));
         names.push("ground".into());
