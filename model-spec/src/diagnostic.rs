@@ -44,7 +44,11 @@ impl<'a> IntoIterator for &'a Diagnostics {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "{}:{}:{}: error: {}", self.file, self.line, self.column, self.message)?;
+        writeln!(
+            f,
+            "{}:{}:{}: error: {}",
+            self.file, self.line, self.column, self.message
+        )?;
         if let Some(src) = &self.source_line {
             let gutter = self.line.to_string();
             let pad = " ".repeat(gutter.len());
@@ -140,8 +144,19 @@ impl Sink {
     ) {
         self.push(file, Some(span), message.into(), help);
     }
-    fn push(&mut self, file: FileId, span: Option<Range<usize>>, message: String, help: Option<String>) {
-        self.reports.push(Report { file, span, message, help });
+    fn push(
+        &mut self,
+        file: FileId,
+        span: Option<Range<usize>>,
+        message: String,
+        help: Option<String>,
+    ) {
+        self.reports.push(Report {
+            file,
+            span,
+            message,
+            help,
+        });
     }
     pub fn is_empty(&self) -> bool {
         self.reports.is_empty() && self.unreadable.is_empty()
@@ -194,8 +209,13 @@ pub fn position(text: &str, span: Range<usize>) -> (usize, usize, Option<String>
     let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
     let line = text[..start].matches('\n').count() + 1;
     let column = text[line_start..start].chars().count() + 1;
-    let src = text[line_start..line_end].trim_end_matches('\r').to_string();
-    let width = text[start..end.min(line_end).max(start)].chars().count().max(1);
+    let src = text[line_start..line_end]
+        .trim_end_matches('\r')
+        .to_string();
+    let width = text[start..end.min(line_end).max(start)]
+        .chars()
+        .count()
+        .max(1);
     (line, column, Some(src), width)
 }
 
@@ -207,7 +227,10 @@ fn floor_boundary(text: &str, mut i: usize) -> usize {
 }
 
 /// The closest of `candidates` to `name`, if it is close enough to be a likely typo.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
     // A one-letter name is as close to every other one-letter name: no useful guess.
     if name.chars().count() < 2 {
         return None;
@@ -264,8 +287,14 @@ mod tests {
 
     #[test]
     fn suggestions() {
-        assert_eq!(did_you_mean("lnik1", ["link1", "link2", "ground"]), Some("link1".into()));
+        assert_eq!(
+            did_you_mean("lnik1", ["link1", "link2", "ground"]),
+            Some("link1".into())
+        );
         assert_eq!(did_you_mean("zzzz", ["link1"]), None);
-        assert_eq!(did_you_mean("bodies", ["model", "body", "sensor"]), Some("body".into()));
+        assert_eq!(
+            did_you_mean("bodies", ["model", "body", "sensor"]),
+            Some("body".into())
+        );
     }
 }

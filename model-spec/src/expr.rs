@@ -64,8 +64,16 @@ pub struct ExprError {
     pub help: Option<String>,
 }
 
-fn err<T>(span: Range<usize>, message: impl Into<String>, help: Option<String>) -> Result<T, ExprError> {
-    Err(ExprError { span, message: message.into(), help })
+fn err<T>(
+    span: Range<usize>,
+    message: impl Into<String>,
+    help: Option<String>,
+) -> Result<T, ExprError> {
+    Err(ExprError {
+        span,
+        message: message.into(),
+        help,
+    })
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -103,8 +111,13 @@ fn tokenize(text: &str) -> Result<Vec<(Tok, Range<usize>)>, ExprError> {
         } else {
             let ch = text[i..].chars().next().unwrap_or('?');
             let end = i + ch.len_utf8();
-            let help = "expressions use numbers, parameter names, + - * / ^, parentheses and functions";
-            return err(start..end, format!("unexpected character `{ch}` in expression"), Some(help.into()));
+            let help =
+                "expressions use numbers, parameter names, + - * / ^, parentheses and functions";
+            return err(
+                start..end,
+                format!("unexpected character `{ch}` in expression"),
+                Some(help.into()),
+            );
         }
     }
     out.push((Tok::End, text.len()..text.len()));
@@ -140,18 +153,34 @@ struct Parser {
 pub fn parse(text: &str) -> Result<Ast, ExprError> {
     let toks = tokenize(text)?;
     if toks.len() > MAX_TOKENS {
-        return err(0..text.len(), format!("expression longer than {MAX_TOKENS} tokens"), Some("split it into several parameters".into()));
+        return err(
+            0..text.len(),
+            format!("expression longer than {MAX_TOKENS} tokens"),
+            Some("split it into several parameters".into()),
+        );
     }
     if toks.len() == 1 {
-        return err(0..text.len(), "empty expression", Some("write a number or an expression such as \"l1 / 2\"".into()));
+        return err(
+            0..text.len(),
+            "empty expression",
+            Some("write a number or an expression such as \"l1 / 2\"".into()),
+        );
     }
-    let mut p = Parser { toks, pos: 0, depth: 0 };
+    let mut p = Parser {
+        toks,
+        pos: 0,
+        depth: 0,
+    };
     let ast = p.sum()?;
     match p.peek() {
         Tok::End => Ok(ast),
         _ => {
             let span = p.span();
-            err(span, "unexpected token after the end of the expression", Some("an operator may be missing".into()))
+            err(
+                span,
+                "unexpected token after the end of the expression",
+                Some("an operator may be missing".into()),
+            )
         }
     }
 }
@@ -185,7 +214,11 @@ impl Parser {
         self.enter()?;
         let mut lhs = self.product()?;
         while self.is_op('+') || self.is_op('-') {
-            let op = if self.is_op('+') { BinOp::Add } else { BinOp::Sub };
+            let op = if self.is_op('+') {
+                BinOp::Add
+            } else {
+                BinOp::Sub
+            };
             self.bump();
             let rhs = self.product()?;
             lhs = bin(op, lhs, rhs);
@@ -197,7 +230,11 @@ impl Parser {
     fn product(&mut self) -> Result<Ast, ExprError> {
         let mut lhs = self.unary()?;
         while self.is_op('*') || self.is_op('/') {
-            let op = if self.is_op('*') { BinOp::Mul } else { BinOp::Div };
+            let op = if self.is_op('*') {
+                BinOp::Mul
+            } else {
+                BinOp::Div
+            };
             self.bump();
             let rhs = self.unary()?;
             lhs = bin(op, lhs, rhs);
@@ -216,7 +253,10 @@ impl Parser {
                 return Ok(inner);
             }
             let span = span.start..inner.span.end;
-            return Ok(Ast { kind: AstKind::Neg(Box::new(inner)), span });
+            return Ok(Ast {
+                kind: AstKind::Neg(Box::new(inner)),
+                span,
+            });
         }
         self.power()
     }
@@ -237,34 +277,59 @@ impl Parser {
     fn atom(&mut self) -> Result<Ast, ExprError> {
         let (tok, span) = self.bump();
         match tok {
-            Tok::Num(v) => Ok(Ast { kind: AstKind::Num(v), span }),
+            Tok::Num(v) => Ok(Ast {
+                kind: AstKind::Num(v),
+                span,
+            }),
             Tok::Ident(name) if self.is_op('(') => self.call(name, span),
             Tok::Ident(name) => self.name(name, span),
             Tok::Op('(') => {
                 let inner = self.sum()?;
                 let close = self.span();
                 self.expect(')', "a closing parenthesis `)`")?;
-                Ok(Ast { span: span.start..close.end, ..inner })
+                Ok(Ast {
+                    span: span.start..close.end,
+                    ..inner
+                })
             }
-            Tok::End => err(span, "the expression ends too early", Some("an operand is missing".into())),
-            Tok::Op(c) => err(span, format!("unexpected `{c}`"), Some("an operand is missing".into())),
+            Tok::End => err(
+                span,
+                "the expression ends too early",
+                Some("an operand is missing".into()),
+            ),
+            Tok::Op(c) => err(
+                span,
+                format!("unexpected `{c}`"),
+                Some("an operand is missing".into()),
+            ),
         }
     }
 
     fn name(&mut self, name: String, span: Range<usize>) -> Result<Ast, ExprError> {
         if name == "pi" {
-            return Ok(Ast { kind: AstKind::Num(std::f64::consts::PI), span });
+            return Ok(Ast {
+                kind: AstKind::Num(std::f64::consts::PI),
+                span,
+            });
         }
         if FUNCTIONS.iter().any(|(n, _)| *n == name) {
-            return err(span, format!("`{name}` is a function"), Some(format!("call it: {name}(...)")));
+            return err(
+                span,
+                format!("`{name}` is a function"),
+                Some(format!("call it: {name}(...)")),
+            );
         }
-        Ok(Ast { kind: AstKind::Name(name), span })
+        Ok(Ast {
+            kind: AstKind::Name(name),
+            span,
+        })
     }
 
     fn call(&mut self, name: String, span: Range<usize>) -> Result<Ast, ExprError> {
         let Some(&(_, func)) = FUNCTIONS.iter().find(|(n, _)| *n == name) else {
-            let help = hint(&name, FUNCTIONS.iter().map(|(n, _)| *n))
-                .unwrap_or_else(|| "functions: sin cos tan asin acos atan atan2 sqrt abs exp ln min max".into());
+            let help = hint(&name, FUNCTIONS.iter().map(|(n, _)| *n)).unwrap_or_else(|| {
+                "functions: sin cos tan asin acos atan atan2 sqrt abs exp ln min max".into()
+            });
             return err(span, format!("unknown function `{name}`"), Some(help));
         };
         self.enter()?;
@@ -279,10 +344,17 @@ impl Parser {
         self.depth -= 1;
         if args.len() != func.arity() {
             let n = func.arity();
-            let msg = format!("`{name}` takes {n} argument{}, not {}", if n == 1 { "" } else { "s" }, args.len());
+            let msg = format!(
+                "`{name}` takes {n} argument{}, not {}",
+                if n == 1 { "" } else { "s" },
+                args.len()
+            );
             return err(span.start..close.end, msg, None);
         }
-        Ok(Ast { kind: AstKind::Call(func, args), span: span.start..close.end })
+        Ok(Ast {
+            kind: AstKind::Call(func, args),
+            span: span.start..close.end,
+        })
     }
 
     fn expect(&mut self, c: char, what: &str) -> Result<(), ExprError> {
@@ -297,7 +369,10 @@ impl Parser {
 
 fn bin(op: BinOp, a: Ast, b: Ast) -> Ast {
     let span = a.span.start..b.span.end;
-    Ast { kind: AstKind::Bin(op, Box::new(a), Box::new(b)), span }
+    Ast {
+        kind: AstKind::Bin(op, Box::new(a), Box::new(b)),
+        span,
+    }
 }
 
 impl Ast {
@@ -342,9 +417,15 @@ impl Ast {
             AstKind::Name(n) => value(n),
             AstKind::Neg(a) => a.eval(value)?.map(|x| -x),
             AstKind::Bin(op, x, y) => {
-                let (Some(a), Some(b)) = (x.eval(value)?, y.eval(value)?) else { return Ok(None) };
+                let (Some(a), Some(b)) = (x.eval(value)?, y.eval(value)?) else {
+                    return Ok(None);
+                };
                 if *op == BinOp::Div && b == 0.0 {
-                    return err(self.span.clone(), "division by zero", Some("the divisor is 0 at the default parameter values".into()));
+                    return err(
+                        self.span.clone(),
+                        "division by zero",
+                        Some("the divisor is 0 at the default parameter values".into()),
+                    );
                 }
                 Some(match op {
                     BinOp::Add => a + b,
@@ -357,7 +438,9 @@ impl Ast {
             AstKind::Call(f, args) => {
                 let mut v = Vec::with_capacity(args.len());
                 for a in args {
-                    let Some(x) = a.eval(value)? else { return Ok(None) };
+                    let Some(x) = a.eval(value)? else {
+                        return Ok(None);
+                    };
                     v.push(x);
                 }
                 Some(f.apply(&v))
@@ -379,7 +462,11 @@ mod tests {
     use super::*;
 
     fn val(s: &str) -> f64 {
-        parse(s).unwrap().eval(&|n| if n == "a" { Some(2.0) } else { None }).unwrap().unwrap()
+        parse(s)
+            .unwrap()
+            .eval(&|n| if n == "a" { Some(2.0) } else { None })
+            .unwrap()
+            .unwrap()
     }
 
     #[test]
@@ -399,9 +486,22 @@ mod tests {
         assert_eq!(parse("1 + ").unwrap_err().span, 4..4);
         assert_eq!(parse("a $ b").unwrap_err().span, 2..3);
         let e = parse("2 * sine(a)").unwrap_err();
-        assert_eq!((e.span, e.help.as_deref()), (4..8, Some("did you mean `sin`?")));
-        assert_eq!(parse("atan2(1)").unwrap_err().message, "`atan2` takes 2 arguments, not 1");
-        assert_eq!(parse("a / (a - 2)").unwrap().eval(&|_| Some(2.0)).unwrap_err().span, 0..11);
+        assert_eq!(
+            (e.span, e.help.as_deref()),
+            (4..8, Some("did you mean `sin`?"))
+        );
+        assert_eq!(
+            parse("atan2(1)").unwrap_err().message,
+            "`atan2` takes 2 arguments, not 1"
+        );
+        assert_eq!(
+            parse("a / (a - 2)")
+                .unwrap()
+                .eval(&|_| Some(2.0))
+                .unwrap_err()
+                .span,
+            0..11
+        );
         assert!(parse(&"(".repeat(10000)).is_err());
         assert!(parse(&"-".repeat(10000)).is_err());
     }

@@ -26,20 +26,29 @@ pub struct Scope {
 
 impl Scope {
     pub fn root() -> Scope {
-        Scope { prefix: String::new(), chain: vec![String::new()] }
+        Scope {
+            prefix: String::new(),
+            chain: vec![String::new()],
+        }
     }
     fn child(&self, prefix: &str) -> Scope {
         let full = format!("{}{}", self.prefix, prefix);
         let mut chain = vec![full.clone()];
         chain.extend(self.chain.iter().filter(|p| **p != full).cloned());
-        Scope { prefix: full, chain }
+        Scope {
+            prefix: full,
+            chain,
+        }
     }
     pub fn define(&self, name: &str) -> String {
         format!("{}{}", self.prefix, name)
     }
     /// The first of the candidate full names for which `exists` holds.
     pub fn resolve(&self, name: &str, exists: impl Fn(&str) -> bool) -> Option<String> {
-        self.chain.iter().map(|p| format!("{p}{name}")).find(|n| exists(n))
+        self.chain
+            .iter()
+            .map(|p| format!("{p}{name}"))
+            .find(|n| exists(n))
     }
     /// Names as they could be written in this scope, for "did you mean" hints.
     pub fn visible<'a>(&self, names: impl Iterator<Item = &'a str>) -> Vec<String> {
@@ -102,11 +111,32 @@ struct Loader<'a> {
 }
 
 /// Parses the top file and everything it includes. Errors go to `sink`.
-pub fn load_all(sink: &mut Sink, sources: &mut Sources, top: FileId, base_dir: &Path, top_path: Option<PathBuf>) -> Flat {
-    let mut loader = Loader { sink, sources, stack: top_path.into_iter().collect(), flat: Flat { top, ..Flat::default() } };
+pub fn load_all(
+    sink: &mut Sink,
+    sources: &mut Sources,
+    top: FileId,
+    base_dir: &Path,
+    top_path: Option<PathBuf>,
+) -> Flat {
+    let mut loader = Loader {
+        sink,
+        sources,
+        stack: top_path.into_iter().collect(),
+        flat: Flat {
+            top,
+            ..Flat::default()
+        },
+    };
     let text = loader.sources.text(top).to_string();
     if let Some(file) = loader.parse(top, &text) {
-        loader.expand(top, file, Rc::new(Scope::root()), base_dir, Vec::new(), false);
+        loader.expand(
+            top,
+            file,
+            Rc::new(Scope::root()),
+            base_dir,
+            Vec::new(),
+            false,
+        );
     }
     loader.flat
 }
@@ -134,11 +164,20 @@ impl Loader<'_> {
         }
     }
 
-    fn expand(&mut self, file: FileId, raw: raw::File, scope: Rc<Scope>, base: &Path, mut overrides: Vec<Override>, part: bool) {
+    fn expand(
+        &mut self,
+        file: FileId,
+        raw: raw::File,
+        scope: Rc<Scope>,
+        base: &Path,
+        mut overrides: Vec<Override>,
+        part: bool,
+    ) {
         match (raw.model, part) {
             (Some(m), true) => {
                 let help = "set the model's name and gravity in the top-level model file";
-                self.sink.error_help(file, m.span(), "a part cannot have a [model] section", help);
+                self.sink
+                    .error_help(file, m.span(), "a part cannot have a [model] section", help);
             }
             (m, _) => {
                 if !part {
@@ -158,10 +197,26 @@ impl Loader<'_> {
         }
         let mut evs: Vec<(usize, Ev)> = Vec::new();
         evs.extend(raw.body.into_iter().map(|b| (b.span().start, Ev::Body(b))));
-        evs.extend(raw.sensor.into_iter().map(|b| (b.span().start, Ev::Sensor(b))));
-        evs.extend(raw.force.into_iter().map(|b| (b.span().start, Ev::Force(b))));
-        evs.extend(raw.constraint.into_iter().map(|b| (b.span().start, Ev::Constraint(b))));
-        evs.extend(raw.include.into_iter().map(|b| (b.span().start, Ev::Include(b))));
+        evs.extend(
+            raw.sensor
+                .into_iter()
+                .map(|b| (b.span().start, Ev::Sensor(b))),
+        );
+        evs.extend(
+            raw.force
+                .into_iter()
+                .map(|b| (b.span().start, Ev::Force(b))),
+        );
+        evs.extend(
+            raw.constraint
+                .into_iter()
+                .map(|b| (b.span().start, Ev::Constraint(b))),
+        );
+        evs.extend(
+            raw.include
+                .into_iter()
+                .map(|b| (b.span().start, Ev::Include(b))),
+        );
         evs.sort_by_key(|(pos, _)| *pos);
         for (_, ev) in evs {
             let scope = scope.clone();
@@ -175,7 +230,13 @@ impl Loader<'_> {
         }
     }
 
-    fn params(&mut self, file: FileId, entries: raw::Entries<raw::Param>, scope: &Rc<Scope>, overrides: &mut [Override]) {
+    fn params(
+        &mut self,
+        file: FileId,
+        entries: raw::Entries<raw::Param>,
+        scope: &Rc<Scope>,
+        overrides: &mut [Override],
+    ) {
         let mut entries = entries.0;
         // toml hands tables over sorted by key; keep the order of the file instead.
         entries.sort_by_key(|(k, _)| k.span().start);
@@ -190,7 +251,10 @@ impl Loader<'_> {
                 value_scope: scope.clone(),
                 runtime: own.runtime.unwrap_or(false),
             };
-            if let Some(o) = overrides.iter_mut().find(|o| o.key.get_ref() == key.get_ref()) {
+            if let Some(o) = overrides
+                .iter_mut()
+                .find(|o| o.key.get_ref() == key.get_ref())
+            {
                 o.used = true;
                 p.value = o.param.value.clone();
                 p.value_file = o.file;
@@ -212,8 +276,12 @@ impl Loader<'_> {
         for o in overrides.iter().filter(|o| !o.used) {
             let name = self.sources.name(part).to_string();
             let msg = format!("the part `{name}` has no parameter `{}`", o.key.get_ref());
-            let help = hint(o.key.get_ref(), defined.iter().copied())
-                .or_else(|| Some("an include can only set parameters that the part defines in its [parameters]".into()));
+            let help = hint(o.key.get_ref(), defined.iter().copied()).or_else(|| {
+                Some(
+                    "an include can only set parameters that the part defines in its [parameters]"
+                        .into(),
+                )
+            });
             self.sink.error_opt_help(o.file, o.key.span(), msg, help);
         }
     }
@@ -227,38 +295,76 @@ impl Loader<'_> {
             Ok(c) => c,
             Err(e) => {
                 let msg = format!("cannot read the part `{}`: {e}", path.display());
-                let help = format!("the path is relative to the including file's directory `{}`", base.display());
+                let help = format!(
+                    "the path is relative to the including file's directory `{}`",
+                    base.display()
+                );
                 return self.sink.error_help(file, span, msg, help);
             }
         };
         if let Some(i) = self.stack.iter().position(|p| *p == canon) {
-            let chain: Vec<String> = self.stack[i..].iter().chain([&canon]).map(|p| short(p)).collect();
+            let chain: Vec<String> = self.stack[i..]
+                .iter()
+                .chain([&canon])
+                .map(|p| short(p))
+                .collect();
             let msg = format!("include cycle: {}", chain.join(" -> "));
-            return self.sink.error_help(file, span, msg, "a part cannot include itself, directly or through other parts");
+            return self.sink.error_help(
+                file,
+                span,
+                msg,
+                "a part cannot include itself, directly or through other parts",
+            );
         }
         let (text, bad_utf8) = match read_source(&canon) {
             Ok(t) => t,
-            Err(e) => return self.sink.error(file, span, format!("cannot read the part `{}`: {e}", path.display())),
+            Err(e) => {
+                return self.sink.error(
+                    file,
+                    span,
+                    format!("cannot read the part `{}`: {e}", path.display()),
+                );
+            }
         };
         let id = self.sources.add(&path.display().to_string(), &text);
         if let Some(at) = bad_utf8 {
-            return self.sink.error(id, at..at + 1, "the file is not valid UTF-8 text");
+            return self
+                .sink
+                .error(id, at..at + 1, "the file is not valid UTF-8 text");
         }
-        let prefix = inc.prefix.as_ref().map_or(String::new(), |p| p.get_ref().clone());
-        if let Some(p) = &inc.prefix {
-            if !prefix.is_empty() && !crate::validate::is_identifier(&format!("x{prefix}")) {
-                self.sink.error_help(file, p.span(), format!("invalid prefix `{prefix}`"), "a prefix may contain only letters, digits and _");
-            }
+        let prefix = inc
+            .prefix
+            .as_ref()
+            .map_or(String::new(), |p| p.get_ref().clone());
+        if let Some(p) = &inc.prefix
+            && !crate::validate::is_identifier(&format!("x{prefix}"))
+        {
+            self.sink.error_help(
+                file,
+                p.span(),
+                format!("invalid prefix `{prefix}`"),
+                "a prefix may contain only letters, digits and _",
+            );
         }
         let child = Rc::new(scope.child(&prefix));
         let overrides = inc
             .parameters
             .0
             .into_iter()
-            .map(|(key, v)| Override { key, param: raw::with_outer_span(&v), file, scope: scope.clone(), used: false })
+            .map(|(key, v)| Override {
+                key,
+                param: raw::with_outer_span(&v),
+                file,
+                scope: scope.clone(),
+                used: false,
+            })
             .collect();
-        let Some(raw) = self.parse(id, &text) else { return };
-        let dir = canon.parent().map_or_else(|| base.to_path_buf(), Path::to_path_buf);
+        let Some(raw) = self.parse(id, &text) else {
+            return;
+        };
+        let dir = canon
+            .parent()
+            .map_or_else(|| base.to_path_buf(), Path::to_path_buf);
         self.stack.push(canon);
         self.expand(id, raw, child, &dir, overrides, true);
         self.stack.pop();
@@ -266,7 +372,10 @@ impl Loader<'_> {
 }
 
 fn short(p: &Path) -> String {
-    p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 /// A toml error becomes a diagnostic; unknown fields get a "did you mean" hint.

@@ -24,7 +24,10 @@ pub fn load(path: &Path) -> Result<Model, Diagnostics> {
     let (text, bad_utf8) = match include::read_source(path) {
         Ok(t) => t,
         Err(e) => {
-            let sink = Sink { unreadable: vec![(name.clone(), format!("cannot read `{name}`: {e}"))], ..Sink::default() };
+            let sink = Sink {
+                unreadable: vec![(name.clone(), format!("cannot read `{name}`: {e}"))],
+                ..Sink::default()
+            };
             return Err(sink.finish(&Sources::default()));
         }
     };
@@ -36,7 +39,13 @@ pub fn load(path: &Path) -> Result<Model, Diagnostics> {
         sink.error(top, at..at + 1, "the file is not valid UTF-8 text");
         return Err(sink.finish(&sources));
     }
-    run(sources, top, &stem(path), base, std::fs::canonicalize(path).ok())
+    run(
+        sources,
+        top,
+        &stem(path),
+        base,
+        std::fs::canonicalize(path).ok(),
+    )
 }
 
 /// Parses model text; `file_name` names it in diagnostics (its stem is the default model
@@ -44,11 +53,19 @@ pub fn load(path: &Path) -> Result<Model, Diagnostics> {
 pub fn parse(text: &str, file_name: &str, base_dir: &Path) -> Result<Model, Diagnostics> {
     let mut sources = Sources::default();
     let top = sources.add(file_name, text);
-    let own = Path::new(file_name).file_name().and_then(|n| std::fs::canonicalize(base_dir.join(n)).ok());
+    let own = Path::new(file_name)
+        .file_name()
+        .and_then(|n| std::fs::canonicalize(base_dir.join(n)).ok());
     run(sources, top, &stem(Path::new(file_name)), base_dir, own)
 }
 
-fn run(mut sources: Sources, top: usize, name: &str, base: &Path, own: Option<PathBuf>) -> Result<Model, Diagnostics> {
+fn run(
+    mut sources: Sources,
+    top: usize,
+    name: &str,
+    base: &Path,
+    own: Option<PathBuf>,
+) -> Result<Model, Diagnostics> {
     let mut sink = Sink::default();
     let flat = include::load_all(&mut sink, &mut sources, top, base, own);
     if !sink.is_empty() {
@@ -63,7 +80,16 @@ fn run(mut sources: Sources, top: usize, name: &str, base: &Path, own: Option<Pa
 
 /// The default model name: the file stem, made an identifier.
 fn stem(path: &Path) -> String {
-    let s = path.file_stem().map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
-    let s: String = s.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-    if s.starts_with(|c: char| c.is_ascii_digit()) || s.is_empty() { format!("m{s}") } else { s }
+    let s = path
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
+    let s: String = s
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if s.starts_with(|c: char| c.is_ascii_digit()) || s.is_empty() {
+        format!("m{s}")
+    } else {
+        s
+    }
 }

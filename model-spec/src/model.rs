@@ -135,7 +135,10 @@ pub struct Placement {
 
 impl Placement {
     pub fn identity() -> Placement {
-        Placement { position: [Expr::Num(0.0), Expr::Num(0.0), Expr::Num(0.0)], rotations: vec![] }
+        Placement {
+            position: [Expr::Num(0.0), Expr::Num(0.0), Expr::Num(0.0)],
+            rotations: vec![],
+        }
     }
 }
 
@@ -210,6 +213,8 @@ pub struct Attachment {
     pub placement: Placement,
 }
 
+// A bushing is larger than the other kinds; force elements are few and built once.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum ForceElement {
     /// Linear spring-damper along the line between two points: F = k (L - L0) + c L'.
@@ -259,17 +264,33 @@ pub type CutComponents = [bool; 6];
 #[derive(Debug, Clone, PartialEq)]
 pub enum Constraint {
     /// |p_b - p_a| = length (1 equation).
-    Rod { name: String, a: Attachment, b: Attachment, length: Expr },
+    Rod {
+        name: String,
+        a: Attachment,
+        b: Attachment,
+        length: Expr,
+    },
     /// p_b = p_a (3 equations).
-    Ball { name: String, a: Attachment, b: Attachment },
+    Ball {
+        name: String,
+        a: Attachment,
+        b: Attachment,
+    },
     /// Frames a and b coincide in the chosen components, measured in frame a.
-    Cut { name: String, a: Attachment, b: Attachment, components: CutComponents },
+    Cut {
+        name: String,
+        a: Attachment,
+        b: Attachment,
+        components: CutComponents,
+    },
 }
 
 impl Constraint {
     pub fn name(&self) -> &str {
         match self {
-            Constraint::Rod { name, .. } | Constraint::Ball { name, .. } | Constraint::Cut { name, .. } => name,
+            Constraint::Rod { name, .. }
+            | Constraint::Ball { name, .. }
+            | Constraint::Cut { name, .. } => name,
         }
     }
     pub fn equations(&self) -> usize {
@@ -324,11 +345,15 @@ impl Model {
     }
     /// Indices of the free (integrated) coordinates, in order.
     pub fn free_coordinates(&self) -> Vec<CoordId> {
-        (0..self.coordinates.len()).filter(|&i| !self.coordinates[i].driven).collect()
+        (0..self.coordinates.len())
+            .filter(|&i| !self.coordinates[i].driven)
+            .collect()
     }
     /// Indices of the driven coordinates, in order.
     pub fn driven_coordinates(&self) -> Vec<CoordId> {
-        (0..self.coordinates.len()).filter(|&i| self.coordinates[i].driven).collect()
+        (0..self.coordinates.len())
+            .filter(|&i| self.coordinates[i].driven)
+            .collect()
     }
     pub fn constraint_equations(&self) -> usize {
         self.constraints.iter().map(Constraint::equations).sum()
@@ -336,6 +361,9 @@ impl Model {
     /// Bodies with non-zero mass at the default parameters.
     pub fn massive_bodies(&self) -> usize {
         let v = self.parameter_values(None);
-        self.bodies.iter().filter(|b| b.mass.eval(&v) != 0.0).count()
+        self.bodies
+            .iter()
+            .filter(|b| b.mass.eval(&v) != 0.0)
+            .count()
     }
 }

@@ -302,7 +302,10 @@ impl<'de> Visitor<'de> for ParamOrScalar {
 }
 
 fn bare(s: Scalar) -> Param {
-    Param { value: Spanned::new(0..0, s), runtime: None }
+    Param {
+        value: Spanned::new(0..0, s),
+        runtime: None,
+    }
 }
 
 /// A bare scalar parameter knows its span only from the enclosing `Spanned<Param>`.
@@ -356,7 +359,10 @@ impl<'de> Visitor<'de> for ScalarOrVecVisitor {
         Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v))))
     }
     fn visit_str<E: de::Error>(self, v: &str) -> Result<ScalarOrVec, E> {
-        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Text(v.to_string()))))
+        Ok(ScalarOrVec::One(Spanned::new(
+            0..0,
+            Scalar::Text(v.to_string()),
+        )))
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<ScalarOrVec, A::Error> {
         let mut v: Vec<S<Scalar>> = Vec::new();
@@ -364,8 +370,9 @@ impl<'de> Visitor<'de> for ScalarOrVecVisitor {
             v.push(x);
         }
         let n = v.len();
-        let arr: [S<Scalar>; 3] =
-            v.try_into().map_err(|_| de::Error::invalid_length(n, &"an array of three values"))?;
+        let arr: [S<Scalar>; 3] = v
+            .try_into()
+            .map_err(|_| de::Error::invalid_length(n, &"an array of three values"))?;
         Ok(ScalarOrVec::Three(Box::new(arr)))
     }
 }

@@ -74,27 +74,36 @@ fn prefix_twice_with_overrides() {
 
 #[test]
 fn override_can_make_a_parameter_runtime() {
-    let top = format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\nparameters = {{ x = {{ value = 0.5, runtime = true }} }}\n");
+    let top = format!(
+        "[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\nparameters = {{ x = {{ value = 0.5, runtime = true }} }}\n"
+    );
     let d = dir("runtime", &[("top.toml", &top), ("w.toml", WHEEL)]);
     assert_eq!(ok(&d).runtime_parameters(), vec![("x".to_string(), 0.5)]);
 }
 
 #[test]
 fn unknown_override_parameter() {
-    let top = format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\nparameters = {{ xx = 1 }}\n");
+    let top = format!(
+        "[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\nparameters = {{ xx = 1 }}\n"
+    );
     let d = dir("unknown-override", &[("top.toml", &top), ("w.toml", WHEEL)]);
     let e = err(&d);
     assert_eq!(e.len(), 1, "{e:#?}");
     assert!(e[0].file.ends_with("top.toml"));
     assert_eq!((e[0].line, e[0].column), (11, 16));
-    assert!(e[0].message.contains("has no parameter `xx`"), "{}", e[0].message);
+    assert!(
+        e[0].message.contains("has no parameter `xx`"),
+        "{}",
+        e[0].message
+    );
     assert_eq!(e[0].help.as_deref(), Some("did you mean `x`?"));
 }
 
 #[test]
 fn error_inside_a_part_points_into_the_part() {
     let part = WHEEL.replace("parent = \"frame\"", "parent = \"fram\"");
-    let top = format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"parts/w.toml\"\n");
+    let top =
+        format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"parts/w.toml\"\n");
     let d = dir("part-error", &[("top.toml", &top), ("parts/w.toml", &part)]);
     let e = err(&d);
     assert_eq!(e.len(), 1, "{e:#?}");
@@ -106,7 +115,16 @@ fn error_inside_a_part_points_into_the_part() {
 #[test]
 fn syntax_error_inside_a_part() {
     let top = format!("{FRAME}\n[[include]]\nfile = \"p.toml\"\n");
-    let d = dir("part-syntax", &[("top.toml", &top), ("p.toml", "[[body]]\nname = \"x\"\nparent = \"frame\"\nmass = [1\n")]);
+    let d = dir(
+        "part-syntax",
+        &[
+            ("top.toml", &top),
+            (
+                "p.toml",
+                "[[body]]\nname = \"x\"\nparent = \"frame\"\nmass = [1\n",
+            ),
+        ],
+    );
     let e = err(&d);
     assert!(e[0].file.ends_with("p.toml"), "{}", e[0].file);
     assert_eq!(e[0].line, 4);
@@ -138,13 +156,20 @@ fn missing_part() {
     let d = dir("missing", &[("top.toml", &top)]);
     let e = err(&d);
     assert_eq!((e[0].line, e[0].column), (7, 8));
-    assert!(e[0].message.starts_with("cannot read the part"), "{}", e[0].message);
+    assert!(
+        e[0].message.starts_with("cannot read the part"),
+        "{}",
+        e[0].message
+    );
 }
 
 #[test]
 fn a_part_has_no_model_section() {
     let top = format!("{FRAME}\n[[include]]\nfile = \"p.toml\"\n");
-    let d = dir("model-in-part", &[("top.toml", &top), ("p.toml", "[model]\nname = \"x\"\n")]);
+    let d = dir(
+        "model-in-part",
+        &[("top.toml", &top), ("p.toml", "[model]\nname = \"x\"\n")],
+    );
     let e = err(&d);
     assert!(e[0].file.ends_with("p.toml"));
     assert_eq!((e[0].line, e[0].column), (1, 1));
@@ -153,9 +178,19 @@ fn a_part_has_no_model_section() {
 
 #[test]
 fn duplicate_names_across_instances() {
-    let top = format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\n\n[[include]]\nfile = \"w.toml\"\n");
+    let top = format!(
+        "[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\n\n[[include]]\nfile = \"w.toml\"\n"
+    );
     let d = dir("dup", &[("top.toml", &top), ("w.toml", WHEEL)]);
     let e = err(&d);
-    assert!(e.iter().any(|d| d.message == "duplicate body name `wheel`" && d.line == 6), "{e:#?}");
-    assert!(e.iter().any(|d| d.message == "duplicate parameter name `x`"), "{e:#?}");
+    assert!(
+        e.iter()
+            .any(|d| d.message == "duplicate body name `wheel`" && d.line == 6),
+        "{e:#?}"
+    );
+    assert!(
+        e.iter()
+            .any(|d| d.message == "duplicate parameter name `x`"),
+        "{e:#?}"
+    );
 }

@@ -4,7 +4,9 @@ use model_spec::{Model, MotionKind};
 use std::path::PathBuf;
 
 fn load(name: &str) -> Model {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("models")
+        .join(name);
     model_spec::load(&path).unwrap_or_else(|d| panic!("{d}"))
 }
 
@@ -61,12 +63,32 @@ fn bogie_tree() {
     assert_eq!(counts(&m), (4, 19, 19, 47));
     let c = names(&m);
     assert_eq!(c[..3], ["coach_roll", "coach_pitch", "coach_yaw"]);
-    assert_eq!(c[9..14], ["front_lateral", "front_vertical", "front_roll", "front_yaw", "front_spin"]);
+    assert_eq!(
+        c[9..14],
+        [
+            "front_lateral",
+            "front_vertical",
+            "front_roll",
+            "front_yaw",
+            "front_spin"
+        ]
+    );
     assert_eq!(c[14], "rear_lateral");
     let bodies: Vec<&str> = m.bodies.iter().map(|b| b.name.as_str()).collect();
-    assert_eq!(bodies, ["coach", "frame", "front_wheelset", "rear_wheelset"]);
+    assert_eq!(
+        bodies,
+        ["coach", "frame", "front_wheelset", "rear_wheelset"]
+    );
     let sensors: Vec<&str> = m.sensors.iter().map(|s| s.name.as_str()).collect();
-    assert_eq!(sensors, ["front_left_wheel", "front_right_wheel", "rear_left_wheel", "rear_right_wheel"]);
+    assert_eq!(
+        sensors,
+        [
+            "front_left_wheel",
+            "front_right_wheel",
+            "rear_left_wheel",
+            "rear_right_wheel"
+        ]
+    );
     let v = m.parameter_values(None);
     assert_eq!(m.bodies[2].joint.offset.position[0].eval(&v), 0.85);
     assert_eq!(m.bodies[3].joint.offset.position[0].eval(&v), -0.85);

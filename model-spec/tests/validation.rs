@@ -21,8 +21,16 @@ fn only(text: &str, line: usize, col: usize, message: &str, help: &str) {
 
 #[track_caller]
 fn check(d: &Diagnostic, line: usize, col: usize, message: &str, help: &str) {
-    assert_eq!((d.file.as_str(), d.line, d.column), ("test.toml", line, col), "{d}");
-    assert!(d.message.contains(message), "message {:?} lacks {message:?}", d.message);
+    assert_eq!(
+        (d.file.as_str(), d.line, d.column),
+        ("test.toml", line, col),
+        "{d}"
+    );
+    assert!(
+        d.message.contains(message),
+        "message {:?} lacks {message:?}",
+        d.message
+    );
     let h = d.help.as_deref().unwrap_or("");
     assert!(h.contains(help), "help {h:?} lacks {help:?}");
 }
@@ -38,30 +46,66 @@ fn a_valid_snippet_parses() {
 
 #[test]
 fn unknown_field_with_suggestion() {
-    only("[[body]]\nname = \"b\"\nparnt = \"ground\"\n", 3, 1, "unknown field `parnt`", "did you mean `parent`?");
+    only(
+        "[[body]]\nname = \"b\"\nparnt = \"ground\"\n",
+        3,
+        1,
+        "unknown field `parnt`",
+        "did you mean `parent`?",
+    );
 }
 
 #[test]
 fn unknown_section() {
-    only("[bodies]\nx = 1\n", 1, 2, "unknown field `bodies`", "did you mean `body`?");
+    only(
+        "[bodies]\nx = 1\n",
+        1,
+        2,
+        "unknown field `bodies`",
+        "did you mean `body`?",
+    );
 }
 
 #[test]
 fn missing_field() {
-    only("[[body]]\nname = \"b\"\n", 1, 1, "missing field `parent`", "");
+    only(
+        "[[body]]\nname = \"b\"\n",
+        1,
+        1,
+        "missing field `parent`",
+        "",
+    );
 }
 
 #[test]
 fn wrong_type() {
-    only("[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = true\n", 4, 8, "a number or an expression string", "");
-    only("[[body]]\nname = \"b\"\nparent = \"ground\"\ncom = [1, 2]\n", 4, 7, "invalid length 2", "");
+    only(
+        "[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = true\n",
+        4,
+        8,
+        "a number or an expression string",
+        "",
+    );
+    only(
+        "[[body]]\nname = \"b\"\nparent = \"ground\"\ncom = [1, 2]\n",
+        4,
+        7,
+        "invalid length 2",
+        "",
+    );
 }
 
 #[test]
 fn not_toml_and_not_a_model() {
     only("[[body\n", 1, 7, "", "");
     only("", 1, 1, "the model has no bodies", "add a body");
-    only("title = \"a config file\"\n", 1, 1, "unknown field `title`", "");
+    only(
+        "title = \"a config file\"\n",
+        1,
+        1,
+        "unknown field `title`",
+        "",
+    );
     // toml reads the control characters as a bare key and stops at the end of the line.
     only("\u{0}\u{1}\u{fffd}junk", 1, 8, "", "");
 }
@@ -82,12 +126,24 @@ fn unknown_parent_with_suggestion() {
 #[test]
 fn duplicate_body() {
     let t = format!("{BODY}{}", BODY.replace("mass = 1\n", ""));
-    only(&t, 6, 8, "duplicate body name `b`", "first defined at test.toml:2:8");
+    only(
+        &t,
+        6,
+        8,
+        "duplicate body name `b`",
+        "first defined at test.toml:2:8",
+    );
 }
 
 #[test]
 fn ground_is_reserved() {
-    only("[[body]]\nname = \"ground\"\nparent = \"ground\"\n", 2, 8, "`ground` is reserved", "fixed base");
+    only(
+        "[[body]]\nname = \"ground\"\nparent = \"ground\"\n",
+        2,
+        8,
+        "`ground` is reserved",
+        "fixed base",
+    );
 }
 
 #[test]
@@ -96,17 +152,35 @@ fn parent_cycle_and_no_path_to_ground() {
     let e = errors(t);
     assert_eq!(e.len(), 2, "{e:#?}");
     check(&e[0], 3, 10, "parent cycle: a -> b -> a", "another parent");
-    check(&e[1], 11, 10, "body `c` has no path to the ground", "must end at \"ground\"");
+    check(
+        &e[1],
+        11,
+        10,
+        "body `c` has no path to the ground",
+        "must end at \"ground\"",
+    );
 }
 
 #[test]
 fn self_parent_is_a_cycle() {
-    only("[[body]]\nname = \"a\"\nparent = \"a\"\n", 3, 10, "parent cycle: a -> a", "");
+    only(
+        "[[body]]\nname = \"a\"\nparent = \"a\"\n",
+        3,
+        10,
+        "parent cycle: a -> a",
+        "",
+    );
 }
 
 #[test]
 fn negative_mass() {
-    only("[parameters]\nm = -2\n\n[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = \"m\"\n", 7, 8, "negative mass -2", ">= 0");
+    only(
+        "[parameters]\nm = -2\n\n[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = \"m\"\n",
+        7,
+        8,
+        "negative mass -2",
+        ">= 0",
+    );
 }
 
 #[test]
@@ -118,13 +192,25 @@ fn inertia_not_positive_semi_definite() {
 #[test]
 fn inertia_triangle_inequality() {
     let t = format!("{BODY}inertia = {{ ixx = 1, iyy = 1, izz = 2.5 }}\n");
-    only(&t, 5, 11, "breaks the triangle inequality", "sum of the other two");
+    only(
+        &t,
+        5,
+        11,
+        "breaks the triangle inequality",
+        "sum of the other two",
+    );
 }
 
 #[test]
 fn massless_body_with_inertia() {
     let t = "[[body]]\nname = \"b\"\nparent = \"ground\"\ninertia = { ixx = 1 }\n";
-    only(t, 4, 11, "zero mass has a non-zero inertia", "massless frame");
+    only(
+        t,
+        4,
+        11,
+        "zero mass has a non-zero inertia",
+        "massless frame",
+    );
 }
 
 #[test]
@@ -135,25 +221,45 @@ fn massless_frame_is_fine() {
 
 #[test]
 fn zero_axis() {
-    let t = format!("{BODY}joint = {{ motions = [{{ rotate = [0, 0, 0], coordinate = \"q\" }}] }}\n");
+    let t =
+        format!("{BODY}joint = {{ motions = [{{ rotate = [0, 0, 0], coordinate = \"q\" }}] }}\n");
     only(&t, 5, 33, "the axis is a zero vector", "unit vector");
 }
 
 #[test]
 fn non_unit_axis() {
-    let t = format!("{BODY}joint = {{ motions = [{{ rotate = [0.6, 0, 0.81], coordinate = \"q\" }}] }}\n");
-    only(&t, 5, 33, "not a unit vector: its length is 1.0080", "normalise it: [0.59");
+    let t = format!(
+        "{BODY}joint = {{ motions = [{{ rotate = [0.6, 0, 0.81], coordinate = \"q\" }}] }}\n"
+    );
+    only(
+        &t,
+        5,
+        33,
+        "not a unit vector: its length is 1.0080",
+        "normalise it: [0.59",
+    );
 }
 
 #[test]
 fn unknown_axis_name() {
-    let t = format!("{BODY}joint = {{ motions = [{{ translate = \"w\", coordinate = \"q\" }}] }}\n");
+    let t =
+        format!("{BODY}joint = {{ motions = [{{ translate = \"w\", coordinate = \"q\" }}] }}\n");
     only(&t, 5, 36, "unknown axis `w`", "\"x\"");
 }
 
 #[test]
 fn unknown_parameter_with_suggestion() {
-    only("[parameters]\nlength = 1\nhalf = \"lenght / 2\"\n\n".to_string().as_str().replace("\n\n", &format!("\n\n{BODY}")).as_str(), 3, 9, "unknown parameter `lenght`", "did you mean `length`?");
+    only(
+        "[parameters]\nlength = 1\nhalf = \"lenght / 2\"\n\n"
+            .to_string()
+            .as_str()
+            .replace("\n\n", &format!("\n\n{BODY}"))
+            .as_str(),
+        3,
+        9,
+        "unknown parameter `lenght`",
+        "did you mean `length`?",
+    );
 }
 
 #[test]
@@ -185,7 +291,13 @@ fn expression_syntax_error() {
 #[test]
 fn parameter_cycle() {
     let t = format!("[parameters]\na = \"b + 1\"\nb = \"2 * a\"\n\n{BODY}");
-    only(&t, 2, 1, "parameter `a` depends on itself: a -> b -> a", "break the cycle");
+    only(
+        &t,
+        2,
+        1,
+        "parameter `a` depends on itself: a -> b -> a",
+        "break the cycle",
+    );
 }
 
 #[test]
@@ -199,7 +311,13 @@ fn parameters_in_any_order() {
 
 #[test]
 fn reserved_parameter_name() {
-    only(&format!("[parameters]\npi = 3\n\n{BODY}"), 2, 1, "`pi` cannot be a parameter name", "reserved");
+    only(
+        &format!("[parameters]\npi = 3\n\n{BODY}"),
+        2,
+        1,
+        "`pi` cannot be a parameter name",
+        "reserved",
+    );
 }
 
 #[test]
@@ -207,7 +325,13 @@ fn duplicate_coordinate() {
     let t = format!(
         "{BODY}joint = {{ motions = [{{ rotate = \"x\", coordinate = \"q\" }}, {{ rotate = \"y\", coordinate = \"q\" }}] }}\n"
     );
-    only(&t, 5, 87, "duplicate coordinate name `q`", "first defined at test.toml:5:51");
+    only(
+        &t,
+        5,
+        87,
+        "duplicate coordinate name `q`",
+        "first defined at test.toml:5:51",
+    );
 }
 
 #[test]
@@ -218,10 +342,18 @@ fn motion_needs_a_kind() {
 
 #[test]
 fn duplicate_and_unknown_sensor() {
-    let t = format!("{BODY}\n[[sensor]]\nname = \"s\"\nbody = \"b\"\n\n[[sensor]]\nname = \"s\"\nbody = \"bx\"\n");
+    let t = format!(
+        "{BODY}\n[[sensor]]\nname = \"s\"\nbody = \"b\"\n\n[[sensor]]\nname = \"s\"\nbody = \"bx\"\n"
+    );
     let e = errors(&t);
     assert_eq!(e.len(), 2, "{e:#?}");
-    check(&e[0], 11, 8, "duplicate sensor name `s`", "first defined at test.toml:7:8");
+    check(
+        &e[0],
+        11,
+        8,
+        "duplicate sensor name `s`",
+        "first defined at test.toml:7:8",
+    );
     check(&e[1], 12, 8, "unknown body `bx`", "did you mean `b`?");
 }
 
@@ -236,66 +368,127 @@ const JSD: &str = "\n[[force]]\nname = \"f\"\ntype = \"joint_spring_damper\"\nco
 
 #[test]
 fn duplicate_force_and_unknown_coordinate() {
-    let t = format!("{BODY}joint = {{ motions = [{{ rotate = \"x\", coordinate = \"q\" }}] }}\n{JSD}{}", JSD.replace("\"q\"", "\"qq\""));
+    let t = format!(
+        "{BODY}joint = {{ motions = [{{ rotate = \"x\", coordinate = \"q\" }}] }}\n{JSD}{}",
+        JSD.replace("\"q\"", "\"qq\"")
+    );
     let e = errors(&t);
     assert_eq!(e.len(), 2, "{e:#?}");
     check(&e[0], 14, 8, "duplicate force name `f`", "");
-    check(&e[1], 16, 14, "unknown coordinate `qq`", "did you mean `q`?");
+    check(
+        &e[1],
+        16,
+        14,
+        "unknown coordinate `qq`",
+        "did you mean `q`?",
+    );
 }
 
 #[test]
 fn unknown_force_type() {
     let t = format!("{BODY}\n[[force]]\nname = \"f\"\ntype = \"sprng_damper\"\n");
-    only(&t, 8, 8, "unknown force type `sprng_damper`", "did you mean `spring_damper`?");
+    only(
+        &t,
+        8,
+        8,
+        "unknown force type `sprng_damper`",
+        "did you mean `spring_damper`?",
+    );
 }
 
 #[test]
 fn force_field_of_another_kind_and_missing_field() {
-    let t = format!("{BODY}\n[[force]]\nname = \"f\"\ntype = \"spring_damper\"\na = {{ body = \"ground\" }}\nb = {{ body = \"b\" }}\nstiffness = 1\nrest = 0\n");
+    let t = format!(
+        "{BODY}\n[[force]]\nname = \"f\"\ntype = \"spring_damper\"\na = {{ body = \"ground\" }}\nb = {{ body = \"b\" }}\nstiffness = 1\nrest = 0\n"
+    );
     let e = errors(&t);
     assert_eq!(e.len(), 2, "{e:#?}");
-    check(&e[0], 12, 8, "`rest` is not a field of a spring_damper", "a spring_damper takes: a, b");
+    check(
+        &e[0],
+        12,
+        8,
+        "`rest` is not a field of a spring_damper",
+        "a spring_damper takes: a, b",
+    );
     check(&e[1], 6, 1, "the spring_damper `f` needs `free_length`", "");
 }
 
 #[test]
 fn bushing_needs_three_values() {
-    let t = format!("{BODY}\n[[force]]\nname = \"f\"\ntype = \"bushing\"\na = {{ body = \"ground\" }}\nb = {{ body = \"b\" }}\nstiffness = 5\n");
-    only(&t, 11, 13, "`stiffness` of a bushing has three values", "[x, y, z]");
+    let t = format!(
+        "{BODY}\n[[force]]\nname = \"f\"\ntype = \"bushing\"\na = {{ body = \"ground\" }}\nb = {{ body = \"b\" }}\nstiffness = 5\n"
+    );
+    only(
+        &t,
+        11,
+        13,
+        "`stiffness` of a bushing has three values",
+        "[x, y, z]",
+    );
 }
 
 fn two_bodies(extra: &str) -> String {
-    format!("{BODY}joint = {{ motions = [{{ rotate = \"x\", coordinate = \"q\" }}] }}\n\n[[body]]\nname = \"c\"\nparent = \"b\"\nmass = 1\njoint = {{ motions = [{{ rotate = \"y\", coordinate = \"r\" }}] }}\n{extra}")
+    format!(
+        "{BODY}joint = {{ motions = [{{ rotate = \"x\", coordinate = \"q\" }}] }}\n\n[[body]]\nname = \"c\"\nparent = \"b\"\nmass = 1\njoint = {{ motions = [{{ rotate = \"y\", coordinate = \"r\" }}] }}\n{extra}"
+    )
 }
 
 #[test]
 fn constraint_between_a_body_and_itself() {
-    let t = two_bodies("\n[[constraint]]\nname = \"k\"\ntype = \"rod\"\na = { body = \"c\" }\nb = { body = \"c\", position = [1, 0, 0] }\nlength = 1\n");
-    only(&t, 17, 14, "the constraint `k` connects body `c` to itself", "two different bodies");
+    let t = two_bodies(
+        "\n[[constraint]]\nname = \"k\"\ntype = \"rod\"\na = { body = \"c\" }\nb = { body = \"c\", position = [1, 0, 0] }\nlength = 1\n",
+    );
+    only(
+        &t,
+        17,
+        14,
+        "the constraint `k` connects body `c` to itself",
+        "two different bodies",
+    );
 }
 
 #[test]
 fn too_many_constraint_equations() {
-    let t = two_bodies("\n[[constraint]]\nname = \"k\"\ntype = \"ball\"\na = { body = \"ground\" }\nb = { body = \"c\" }\n");
-    only(&t, 15, 8, "too many constraint equations: 3 so far, but only 2 free coordinates", "remove a constraint");
+    let t = two_bodies(
+        "\n[[constraint]]\nname = \"k\"\ntype = \"ball\"\na = { body = \"ground\" }\nb = { body = \"c\" }\n",
+    );
+    only(
+        &t,
+        15,
+        8,
+        "too many constraint equations: 3 so far, but only 2 free coordinates",
+        "remove a constraint",
+    );
 }
 
 #[test]
 fn unknown_cut_component() {
-    let t = two_bodies("\n[[constraint]]\nname = \"k\"\ntype = \"cut\"\na = { body = \"ground\" }\nb = { body = \"c\" }\ncomponents = [\"x\", \"rw\"]\n");
-    only(&t, 18, 20, "unknown cut component `rw`", "did you mean `rx`?");
+    let t = two_bodies(
+        "\n[[constraint]]\nname = \"k\"\ntype = \"cut\"\na = { body = \"ground\" }\nb = { body = \"c\" }\ncomponents = [\"x\", \"rw\"]\n",
+    );
+    only(
+        &t,
+        18,
+        20,
+        "unknown cut component `rw`",
+        "did you mean `rx`?",
+    );
 }
 
 #[test]
 fn constraints_that_fit() {
-    let t = two_bodies("\n[[constraint]]\nname = \"k\"\ntype = \"cut\"\na = { body = \"ground\" }\nb = { body = \"c\" }\ncomponents = [\"z\"]\n\n[[constraint]]\nname = \"rod\"\ntype = \"rod\"\na = { body = \"ground\" }\nb = { body = \"b\" }\nlength = 1\n");
+    let t = two_bodies(
+        "\n[[constraint]]\nname = \"k\"\ntype = \"cut\"\na = { body = \"ground\" }\nb = { body = \"c\" }\ncomponents = [\"z\"]\n\n[[constraint]]\nname = \"rod\"\ntype = \"rod\"\na = { body = \"ground\" }\nb = { body = \"b\" }\nlength = 1\n",
+    );
     let m = parse(&t, "test.toml", Path::new(".")).unwrap();
     assert_eq!(m.constraint_equations(), 2);
 }
 
 #[test]
 fn rod_needs_a_length() {
-    let t = two_bodies("\n[[constraint]]\nname = \"k\"\ntype = \"rod\"\na = { body = \"ground\" }\nb = { body = \"c\" }\n");
+    let t = two_bodies(
+        "\n[[constraint]]\nname = \"k\"\ntype = \"rod\"\na = { body = \"ground\" }\nb = { body = \"c\" }\n",
+    );
     only(&t, 13, 1, "the rod `k` needs `length`", "");
 }
 
@@ -308,9 +501,20 @@ fn many_errors_at_once() {
 
 #[test]
 fn display_shows_the_line_and_a_caret() {
-    let d = parse(&format!("{BODY}\n[[sensor]]\nname = \"s\"\nbody = \"bb\"\n"), "test.toml", Path::new(".")).unwrap_err();
+    let d = parse(
+        &format!("{BODY}\n[[sensor]]\nname = \"s\"\nbody = \"bb\"\n"),
+        "test.toml",
+        Path::new("."),
+    )
+    .unwrap_err();
     let text = d.to_string();
-    assert!(text.starts_with("test.toml:8:8: error: unknown body `bb`\n"), "{text}");
-    assert!(text.contains("8 | body = \"bb\"\n  |        ^^^^\n"), "{text}");
+    assert!(
+        text.starts_with("test.toml:8:8: error: unknown body `bb`\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("8 | body = \"bb\"\n  |        ^^^^\n"),
+        "{text}"
+    );
     assert!(text.contains("help: did you mean `b`?"), "{text}");
 }

@@ -20,10 +20,15 @@ enum Reach {
 }
 
 impl Ctx<'_> {
-    pub fn bodies(&mut self, top: FileId, items: &[Item<raw::Body>]) -> (Vec<Body>, Vec<Coordinate>) {
+    pub fn bodies(
+        &mut self,
+        top: FileId,
+        items: &[Item<raw::Body>],
+    ) -> (Vec<Body>, Vec<Coordinate>) {
         if items.is_empty() {
             let help = "add a body: [[body]] name = \"link1\" parent = \"ground\" ...";
-            self.sink.error_help(top, 0..0, "the model has no bodies", help);
+            self.sink
+                .error_help(top, 0..0, "the model has no bodies", help);
         }
         let names = self.body_names(items);
         let parents = self.parents(items, &names);
@@ -31,7 +36,8 @@ impl Ctx<'_> {
         let order = topological(&parents, &reach);
         for (k, &i) in order.iter().enumerate() {
             let b = &items[i];
-            self.body_ids.insert(b.scope.define(b.raw.get_ref().name.get_ref()), k);
+            self.body_ids
+                .insert(b.scope.define(b.raw.get_ref().name.get_ref()), k);
         }
         let mut new_id = vec![None; items.len()];
         for (k, &i) in order.iter().enumerate() {
@@ -47,7 +53,8 @@ impl Ctx<'_> {
         // Bodies cut off from the ground are still checked, so their errors show now.
         let mut scratch = Vec::new();
         for (item, _) in items.iter().zip(&new_id).filter(|(_, id)| id.is_none()) {
-            self.broken_bodies.insert(item.scope.define(item.raw.get_ref().name.get_ref()));
+            self.broken_bodies
+                .insert(item.scope.define(item.raw.get_ref().name.get_ref()));
             self.body(item, None, 0, &mut scratch, &mut seen);
         }
         (bodies, coords)
@@ -61,7 +68,8 @@ impl Ctx<'_> {
             let full = b.scope.define(name.get_ref());
             if name.get_ref() == "ground" {
                 let help = "\"ground\" is the fixed base; give the body another name";
-                self.sink.error_help(b.file, name.span(), "`ground` is reserved", help);
+                self.sink
+                    .error_help(b.file, name.span(), "`ground` is reserved", help);
             } else if self.define("body", b.file, name.span(), &full, &mut seen) {
                 names.insert(full, i);
             }
@@ -70,7 +78,11 @@ impl Ctx<'_> {
     }
 
     /// Parent of each body: `Some(None)` ground, `Some(Some(i))` body i, `None` unknown.
-    fn parents(&mut self, items: &[Item<raw::Body>], names: &HashMap<String, usize>) -> Vec<Option<Option<usize>>> {
+    fn parents(
+        &mut self,
+        items: &[Item<raw::Body>],
+        names: &HashMap<String, usize>,
+    ) -> Vec<Option<Option<usize>>> {
         let mut out = Vec::new();
         for b in items {
             let parent = &b.raw.get_ref().parent;
@@ -82,9 +94,15 @@ impl Ctx<'_> {
             } else {
                 let mut visible = b.scope.visible(names.keys().map(|k| k.as_str()));
                 visible.push("ground".into());
-                let help = hint(p, visible.iter().map(|s| s.as_str()))
-                    .or_else(|| Some("the parent is \"ground\" or the name of another [[body]]".into()));
-                self.sink.error_opt_help(b.file, parent.span(), format!("unknown parent body `{p}`"), help);
+                let help = hint(p, visible.iter().map(|s| s.as_str())).or_else(|| {
+                    Some("the parent is \"ground\" or the name of another [[body]]".into())
+                });
+                self.sink.error_opt_help(
+                    b.file,
+                    parent.span(),
+                    format!("unknown parent body `{p}`"),
+                    help,
+                );
                 out.push(None);
             }
         }
@@ -93,7 +111,11 @@ impl Ctx<'_> {
 
     /// Follows every parent chain; reports cycles and the bodies cut off from the ground
     /// by a cycle (a body behind an unknown parent was reported with that parent).
-    fn reach(&mut self, items: &[Item<raw::Body>], parents: &[Option<Option<usize>>]) -> Vec<Reach> {
+    fn reach(
+        &mut self,
+        items: &[Item<raw::Body>],
+        parents: &[Option<Option<usize>>],
+    ) -> Vec<Reach> {
         let mut reach = vec![Reach::Unknown; items.len()];
         let mut in_cycle = vec![false; items.len()];
         for start in 0..items.len() {
@@ -120,9 +142,12 @@ impl Ctx<'_> {
                 if end == Reach::Cycle && !in_cycle[j] {
                     let b = &items[j];
                     let name = b.raw.get_ref().name.get_ref();
-                    let msg = format!("body `{name}` has no path to the ground: its ancestors form a parent cycle");
+                    let msg = format!(
+                        "body `{name}` has no path to the ground: its ancestors form a parent cycle"
+                    );
                     let help = "every chain of parents must end at \"ground\"";
-                    self.sink.error_help(b.file, b.raw.get_ref().parent.span(), msg, help);
+                    self.sink
+                        .error_help(b.file, b.raw.get_ref().parent.span(), msg, help);
                 }
             }
         }
@@ -130,72 +155,138 @@ impl Ctx<'_> {
     }
 
     fn report_parent_cycle(&mut self, items: &[Item<raw::Body>], cycle: &[usize]) {
-        let names: Vec<&str> = cycle.iter().chain(&cycle[..1]).map(|&j| items[j].raw.get_ref().name.get_ref().as_str()).collect();
+        let names: Vec<&str> = cycle
+            .iter()
+            .chain(&cycle[..1])
+            .map(|&j| items[j].raw.get_ref().name.get_ref().as_str())
+            .collect();
         let b = &items[cycle[0]];
         let msg = format!("parent cycle: {}", names.join(" -> "));
-        let help = "bodies form a tree rooted at \"ground\": one of these bodies needs another parent";
-        self.sink.error_help(b.file, b.raw.get_ref().parent.span(), msg, help);
+        let help =
+            "bodies form a tree rooted at \"ground\": one of these bodies needs another parent";
+        self.sink
+            .error_help(b.file, b.raw.get_ref().parent.span(), msg, help);
     }
 
-    fn body(&mut self, item: &Item<raw::Body>, parent: Option<BodyId>, id: BodyId, coords: &mut Vec<Coordinate>, seen: &mut HashMap<String, (FileId, std::ops::Range<usize>)>) -> Body {
+    fn body(
+        &mut self,
+        item: &Item<raw::Body>,
+        parent: Option<BodyId>,
+        id: BodyId,
+        coords: &mut Vec<Coordinate>,
+        seen: &mut HashMap<String, (FileId, std::ops::Range<usize>)>,
+    ) -> Body {
         let (file, scope) = (item.file, &*item.scope);
         let b = item.raw.get_ref();
         let name = scope.define(b.name.get_ref());
         let (mass, mass_value) = self.scalar_or(file, scope, b.mass.as_ref(), 0.0);
-        if let (Some(m), Some(s)) = (mass_value, &b.mass) {
-            if m < 0.0 {
+        if let (Some(m), Some(s)) = (mass_value, &b.mass)
+            && m < 0.0
+        {
+            {
                 let help = "a mass is >= 0 (0 for a massless intermediate frame)";
-                self.sink.error_help(file, s.span(), format!("negative mass {m} of body `{name}`"), help);
+                self.sink.error_help(
+                    file,
+                    s.span(),
+                    format!("negative mass {m} of body `{name}`"),
+                    help,
+                );
             }
         }
         let com = self.vec3(file, scope, b.com.as_ref());
         let inertia = self.inertia(item, mass_value);
         let joint = self.joint(item, id, coords, seen);
-        Body { name, parent, mass, com, inertia, joint }
+        Body {
+            name,
+            parent,
+            mass,
+            com,
+            inertia,
+            joint,
+        }
     }
 
     fn inertia(&mut self, item: &Item<raw::Body>, mass: Option<f64>) -> Inertia {
         let (file, scope) = (item.file, &*item.scope);
         let Some(raw) = &item.raw.get_ref().inertia else {
             let z = || Expr::Num(0.0);
-            return Inertia { ixx: z(), iyy: z(), izz: z(), ixy: z(), ixz: z(), iyz: z() };
+            return Inertia {
+                ixx: z(),
+                iyy: z(),
+                izz: z(),
+                ixy: z(),
+                ixz: z(),
+                iyz: z(),
+            };
         };
         let r = raw.get_ref();
         let mut v = [None; 6];
         let mut e: Vec<Expr> = Vec::new();
-        for (k, f) in [&r.ixx, &r.iyy, &r.izz, &r.ixy, &r.ixz, &r.iyz].into_iter().enumerate() {
+        for (k, f) in [&r.ixx, &r.iyy, &r.izz, &r.ixy, &r.ixz, &r.iyz]
+            .into_iter()
+            .enumerate()
+        {
             let (x, val) = self.scalar_or(file, scope, f.as_ref(), 0.0);
             v[k] = val;
             e.push(x);
         }
-        if let (Some(m), [Some(a), Some(b), Some(c), Some(d), Some(f), Some(g)]) = (mass, v) {
-            if let Err((msg, help)) = check_inertia(m, [a, b, c, d, f, g]) {
-                self.sink.error_help(file, raw.span(), msg, help);
-            }
+        if let (Some(m), [Some(a), Some(b), Some(c), Some(d), Some(f), Some(g)]) = (mass, v)
+            && let Err((msg, help)) = check_inertia(m, [a, b, c, d, f, g])
+        {
+            self.sink.error_help(file, raw.span(), msg, help);
         }
         let mut e = e.into_iter();
         let mut n = || e.next().unwrap_or(Expr::Num(0.0));
-        Inertia { ixx: n(), iyy: n(), izz: n(), ixy: n(), ixz: n(), iyz: n() }
+        Inertia {
+            ixx: n(),
+            iyy: n(),
+            izz: n(),
+            ixy: n(),
+            ixz: n(),
+            iyz: n(),
+        }
     }
 
-    fn joint(&mut self, item: &Item<raw::Body>, body: BodyId, coords: &mut Vec<Coordinate>, seen: &mut HashMap<String, (FileId, std::ops::Range<usize>)>) -> Joint {
+    fn joint(
+        &mut self,
+        item: &Item<raw::Body>,
+        body: BodyId,
+        coords: &mut Vec<Coordinate>,
+        seen: &mut HashMap<String, (FileId, std::ops::Range<usize>)>,
+    ) -> Joint {
         let (file, scope) = (item.file, &*item.scope);
         let Some(j) = &item.raw.get_ref().joint else {
-            return Joint { offset: Placement::identity(), motions: vec![] };
+            return Joint {
+                offset: Placement::identity(),
+                motions: vec![],
+            };
         };
         let j = j.get_ref();
         if let Some(kind) = &j.kind {
             if kind.get_ref() != "weld" {
-                let help = "only \"weld\" is a joint type; other joints are given by their `motions`";
-                self.sink.error_help(file, kind.span(), format!("unknown joint type `{}`", kind.get_ref()), help);
+                let help =
+                    "only \"weld\" is a joint type; other joints are given by their `motions`";
+                self.sink.error_help(
+                    file,
+                    kind.span(),
+                    format!("unknown joint type `{}`", kind.get_ref()),
+                    help,
+                );
             } else if !j.motions.is_empty() {
-                self.sink.error_help(file, kind.span(), "a weld joint has no motions", "remove `type = \"weld\"` or the motions");
+                self.sink.error_help(
+                    file,
+                    kind.span(),
+                    "a weld joint has no motions",
+                    "remove `type = \"weld\"` or the motions",
+                );
             }
         }
         let offset = self.placement(file, scope, j.position.as_ref(), &j.rotation);
         let mut motions = Vec::new();
         for m in &j.motions {
-            let Some((kind, axis)) = self.motion_kind(file, m) else { continue };
+            let Some((kind, axis)) = self.motion_kind(file, m) else {
+                continue;
+            };
             let c = &m.get_ref().coordinate;
             let full = scope.define(c.get_ref());
             if !self.define("coordinate", file, c.span(), &full, seen) {
@@ -203,8 +294,16 @@ impl Ctx<'_> {
             }
             let id = coords.len();
             self.coord_ids.insert(full.clone(), id);
-            coords.push(Coordinate { name: full, driven: m.get_ref().driven.unwrap_or(false), body });
-            motions.push(Motion { kind, axis, coordinate: id });
+            coords.push(Coordinate {
+                name: full,
+                driven: m.get_ref().driven.unwrap_or(false),
+                body,
+            });
+            motions.push(Motion {
+                kind,
+                axis,
+                coordinate: id,
+            });
         }
         Joint { offset, motions }
     }
@@ -216,12 +315,22 @@ impl Ctx<'_> {
             (None, Some(a)) => Some((MotionKind::Translation, self.axis(file, a))),
             (Some(_), Some(_)) => {
                 let help = "split it into two motions, each with its own coordinate";
-                self.sink.error_help(file, m.span(), "a motion either rotates or translates, not both", help);
+                self.sink.error_help(
+                    file,
+                    m.span(),
+                    "a motion either rotates or translates, not both",
+                    help,
+                );
                 None
             }
             (None, None) => {
                 let help = "write { rotate = \"z\", coordinate = \"q1\" } or { translate = \"x\", coordinate = \"s\" }";
-                self.sink.error_help(file, m.span(), "a motion needs `rotate` or `translate`", help);
+                self.sink.error_help(
+                    file,
+                    m.span(),
+                    "a motion needs `rotate` or `translate`",
+                    help,
+                );
                 None
             }
         }
@@ -232,10 +341,11 @@ impl Ctx<'_> {
 fn topological(parents: &[Option<Option<usize>>], reach: &[Reach]) -> Vec<usize> {
     let mut placed = vec![false; parents.len()];
     let mut order = Vec::new();
-    for start in 0..parents.len() {
-        if reach[start] != Reach::Ground {
-            continue;
-        }
+    for (start, _) in reach
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| **r == Reach::Ground)
+    {
         let mut chain = Vec::new();
         let mut cur = Some(start);
         while let Some(i) = cur.filter(|&i| !placed[i]) {

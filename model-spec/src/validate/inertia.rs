@@ -27,7 +27,8 @@ pub fn check_inertia(mass: f64, i: [f64; 6]) -> Result<(), (String, String)> {
     if mass == 0.0 {
         if i.iter().any(|x| *x != 0.0) {
             let msg = "a body of zero mass has a non-zero inertia".to_string();
-            let help = "give the body its mass, or remove its inertia (a massless frame has none)".to_string();
+            let help = "give the body its mass, or remove its inertia (a massless frame has none)"
+                .to_string();
             return Err((msg, help));
         }
         return Ok(());
@@ -36,13 +37,16 @@ pub fn check_inertia(mass: f64, i: [f64; 6]) -> Result<(), (String, String)> {
     let tol = 1e-9 * (m[0].abs() + m[1].abs() + m[2].abs()).max(f64::MIN_POSITIVE);
     let list = format!("{:.6e}, {:.6e}, {:.6e}", m[0], m[1], m[2]);
     if m[0] < -tol {
-        let msg = format!("the inertia tensor is not positive semi-definite: principal moments {list}");
+        let msg =
+            format!("the inertia tensor is not positive semi-definite: principal moments {list}");
         let help = "check the signs and sizes of the products ixy, ixz, iyz (tensor entries about the centre of mass)".to_string();
         return Err((msg, help));
     }
     if m[2] > m[0] + m[1] + tol {
-        let msg = format!("the inertia tensor breaks the triangle inequality: principal moments {list}");
-        let help = "no real body has a principal moment larger than the sum of the other two".to_string();
+        let msg =
+            format!("the inertia tensor breaks the triangle inequality: principal moments {list}");
+        let help =
+            "no real body has a principal moment larger than the sum of the other two".to_string();
         return Err((msg, help));
     }
     Ok(())

@@ -41,7 +41,12 @@ pub(crate) struct Ctx<'a> {
 }
 
 /// Builds the model, or reports why it cannot.
-pub fn validate(flat: Flat, sources: &Sources, sink: &mut Sink, default_name: &str) -> Option<Model> {
+pub fn validate(
+    flat: Flat,
+    sources: &Sources,
+    sink: &mut Sink,
+    default_name: &str,
+) -> Option<Model> {
     let mut cx = Ctx {
         sink,
         sources,
@@ -60,14 +65,27 @@ pub fn validate(flat: Flat, sources: &Sources, sink: &mut Sink, default_name: &s
     if !cx.sink.is_empty() {
         return None;
     }
-    Some(Model { name, gravity, parameters, coordinates, bodies, sensors, forces, constraints })
+    Some(Model {
+        name,
+        gravity,
+        parameters,
+        coordinates,
+        bodies,
+        sensors,
+        forces,
+        constraints,
+    })
 }
 
 /// Offset of an expression string's first character inside the file text, when the
 /// string is written without escapes (otherwise positions fall back to the whole value).
 fn string_body_offset(text: &str, span: &Range<usize>, value: &str) -> Option<usize> {
     let src = text.get(span.clone())?;
-    let q = if src.starts_with("\"\"\"") || src.starts_with("'''") { 3 } else { 1 };
+    let q = if src.starts_with("\"\"\"") || src.starts_with("'''") {
+        3
+    } else {
+        1
+    };
     let inner = src.get(q..src.len().checked_sub(q)?)?;
     (inner == value).then_some(span.start + q)
 }
@@ -91,7 +109,10 @@ impl Ctx<'_> {
     /// Parses a scalar; names are left unresolved.
     fn parse_scalar(&mut self, file: FileId, s: &S<Scalar>) -> Option<expr::Ast> {
         match s.get_ref() {
-            Scalar::Num(v) => Some(expr::Ast { kind: expr::AstKind::Num(*v), span: 0..0 }),
+            Scalar::Num(v) => Some(expr::Ast {
+                kind: expr::AstKind::Num(*v),
+                span: 0..0,
+            }),
             Scalar::Text(t) => match expr::parse(t) {
                 Ok(a) => Some(a),
                 Err(e) => {
@@ -105,7 +126,9 @@ impl Ctx<'_> {
     /// A scalar field: its expression (names resolved in `scope`) and its default value
     /// (`None` if it could not be computed; the reason has been reported).
     pub fn scalar(&mut self, file: FileId, scope: &Scope, s: &S<Scalar>) -> (Expr, Option<f64>) {
-        let Some(ast) = self.parse_scalar(file, s) else { return (Expr::Num(0.0), None) };
+        let Some(ast) = self.parse_scalar(file, s) else {
+            return (Expr::Num(0.0), None);
+        };
         let mut names = Vec::new();
         ast.names(&mut names);
         let mut resolved = HashMap::new();
@@ -117,7 +140,8 @@ impl Ctx<'_> {
                 }
                 None => {
                     ok = false;
-                    let names: Vec<String> = scope.visible(self.param_ids.keys().map(|k| k.as_str()));
+                    let names: Vec<String> =
+                        scope.visible(self.param_ids.keys().map(|k| k.as_str()));
                     let e = unknown_parameter(&n, span, &names);
                     let text = scalar_text(s);
                     self.expr_error(file, s, &text, e);
@@ -138,7 +162,13 @@ impl Ctx<'_> {
         (expr, value)
     }
 
-    pub fn scalar_or(&mut self, file: FileId, scope: &Scope, s: Option<&S<Scalar>>, default: f64) -> (Expr, Option<f64>) {
+    pub fn scalar_or(
+        &mut self,
+        file: FileId,
+        scope: &Scope,
+        s: Option<&S<Scalar>>,
+        default: f64,
+    ) -> (Expr, Option<f64>) {
         match s {
             Some(s) => self.scalar(file, scope, s),
             None => (Expr::Num(default), Some(default)),
@@ -147,7 +177,11 @@ impl Ctx<'_> {
 
     pub fn vec3(&mut self, file: FileId, scope: &Scope, v: Option<&raw::Vec3>) -> [Expr; 3] {
         match v {
-            Some([a, b, c]) => [self.scalar(file, scope, a).0, self.scalar(file, scope, b).0, self.scalar(file, scope, c).0],
+            Some([a, b, c]) => [
+                self.scalar(file, scope, a).0,
+                self.scalar(file, scope, b).0,
+                self.scalar(file, scope, c).0,
+            ],
             None => [Expr::Num(0.0), Expr::Num(0.0), Expr::Num(0.0)],
         }
     }
@@ -159,17 +193,25 @@ impl Ctx<'_> {
         };
         let help = "write \"x\", \"y\", \"z\" (or \"-x\"...) or a unit vector [ax, ay, az]";
         if v.len() != 3 {
-            self.sink.error_help(file, a.span(), format!("an axis has 3 components, not {}", v.len()), help);
+            self.sink.error_help(
+                file,
+                a.span(),
+                format!("an axis has 3 components, not {}", v.len()),
+                help,
+            );
             return Axis::Z;
         }
         let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         if norm == 0.0 || !norm.is_finite() {
-            self.sink.error_help(file, a.span(), "the axis is a zero vector", help);
+            self.sink
+                .error_help(file, a.span(), "the axis is a zero vector", help);
             return Axis::Z;
         }
         let unit = [v[0] / norm, v[1] / norm, v[2] / norm];
         if (norm - 1.0).abs() > AXIS_TOLERANCE {
-            let msg = format!("the axis is not a unit vector: its length is {norm} (tolerance {AXIS_TOLERANCE:e})");
+            let msg = format!(
+                "the axis is not a unit vector: its length is {norm} (tolerance {AXIS_TOLERANCE:e})"
+            );
             let help = format!("normalise it: [{}, {}, {}]", unit[0], unit[1], unit[2]);
             self.sink.error_help(file, a.span(), msg, help);
         }
@@ -185,24 +227,38 @@ impl Ctx<'_> {
             "-y" => Axis::Unit([0.0, -1.0, 0.0]),
             "-z" => Axis::Unit([0.0, 0.0, -1.0]),
             _ => {
-                let help = hint(n, ["x", "y", "z", "-x", "-y", "-z"])
-                    .unwrap_or_else(|| "write \"x\", \"y\", \"z\" (or \"-x\"...) or a unit vector [ax, ay, az]".into());
-                self.sink.error_help(file, span, format!("unknown axis `{n}`"), help);
+                let help = hint(n, ["x", "y", "z", "-x", "-y", "-z"]).unwrap_or_else(|| {
+                    "write \"x\", \"y\", \"z\" (or \"-x\"...) or a unit vector [ax, ay, az]".into()
+                });
+                self.sink
+                    .error_help(file, span, format!("unknown axis `{n}`"), help);
                 Axis::Z
             }
         }
     }
 
-    pub fn placement(&mut self, file: FileId, scope: &Scope, position: Option<&raw::Vec3>, rotation: &[S<raw::Rotation>]) -> Placement {
+    pub fn placement(
+        &mut self,
+        file: FileId,
+        scope: &Scope,
+        position: Option<&raw::Vec3>,
+        rotation: &[S<raw::Rotation>],
+    ) -> Placement {
         let position = self.vec3(file, scope, position);
         let rotations = rotation
             .iter()
             .map(|r| {
                 let r = r.get_ref();
-                (self.axis(file, &r.axis), self.scalar(file, scope, &r.angle).0)
+                (
+                    self.axis(file, &r.axis),
+                    self.scalar(file, scope, &r.angle).0,
+                )
             })
             .collect();
-        Placement { position, rotations }
+        Placement {
+            position,
+            rotations,
+        }
     }
 
     /// Checks a defined name: an identifier, not yet used in `seen` (name -> where).
@@ -216,21 +272,33 @@ impl Ctx<'_> {
     ) -> bool {
         if !is_identifier(full) {
             let help = "names start with a letter or _ and contain only letters, digits and _";
-            self.sink.error_help(file, span, format!("invalid {what} name `{full}`"), help);
+            self.sink
+                .error_help(file, span, format!("invalid {what} name `{full}`"), help);
             return false;
         }
         if let Some((f, s)) = seen.get(full) {
-            let help = format!("first defined at {}; give each {what} its own name", self.loc(*f, s.clone()));
-            self.sink.error_help(file, span, format!("duplicate {what} name `{full}`"), help);
+            let help = format!(
+                "first defined at {}; give each {what} its own name",
+                self.loc(*f, s.clone())
+            );
+            self.sink
+                .error_help(file, span, format!("duplicate {what} name `{full}`"), help);
             return false;
         }
         seen.insert(full.to_string(), (file, span));
         true
     }
 
-    fn model_section(&mut self, top: FileId, m: Option<&S<raw::ModelSection>>, default_name: &str) -> (String, [Expr; 3]) {
+    fn model_section(
+        &mut self,
+        top: FileId,
+        m: Option<&S<raw::ModelSection>>,
+        default_name: &str,
+    ) -> (String, [Expr; 3]) {
         let g = [Expr::Num(0.0), Expr::Num(0.0), Expr::Num(-9.81)];
-        let Some(m) = m else { return (default_name.to_string(), g) };
+        let Some(m) = m else {
+            return (default_name.to_string(), g);
+        };
         let m = m.get_ref();
         let root = Scope::root();
         let gravity = match &m.gravity {
@@ -241,7 +309,12 @@ impl Ctx<'_> {
             Some(n) => {
                 if !is_identifier(n.get_ref()) {
                     let help = "the name becomes a Rust identifier: letters, digits and _";
-                    self.sink.error_help(top, n.span(), format!("invalid model name `{}`", n.get_ref()), help);
+                    self.sink.error_help(
+                        top,
+                        n.span(),
+                        format!("invalid model name `{}`", n.get_ref()),
+                        help,
+                    );
                 }
                 n.get_ref().clone()
             }
@@ -251,18 +324,26 @@ impl Ctx<'_> {
     }
 
     /// Resolves a body reference (`"ground"`: `None`).
-    pub fn body_ref(&mut self, file: FileId, scope: &Scope, name: &S<String>) -> Result<Option<BodyId>, ()> {
+    pub fn body_ref(
+        &mut self,
+        file: FileId,
+        scope: &Scope,
+        name: &S<String>,
+    ) -> Result<Option<BodyId>, ()> {
         let n = name.get_ref();
         if n == "ground" {
             return Ok(None);
         }
-        if let Some(full) = scope.resolve(n, |f| self.body_ids.contains_key(f) || self.broken_bodies.contains(f)) {
+        if let Some(full) = scope.resolve(n, |f| {
+            self.body_ids.contains_key(f) || self.broken_bodies.contains(f)
+        }) {
             return self.body_ids.get(&full).map(|&id| Some(id)).ok_or(());
         }
         let mut names = scope.visible(self.body_ids.keys().map(|k| k.as_str()));
         names.push("ground".into());
         let help = hint(n, names.iter().map(|s| s.as_str()));
-        self.sink.error_opt_help(file, name.span(), format!("unknown body `{n}`"), help);
+        self.sink
+            .error_opt_help(file, name.span(), format!("unknown body `{n}`"), help);
         Err(())
     }
 }
@@ -277,5 +358,9 @@ fn scalar_text(s: &S<Scalar>) -> String {
 fn unknown_parameter(n: &str, span: Range<usize>, names: &[String]) -> expr::ExprError {
     let help = hint(n, names.iter().map(|s| s.as_str()))
         .or_else(|| Some("parameters are defined in [parameters]".to_string()));
-    expr::ExprError { span, message: format!("unknown parameter `{n}`"), help }
+    expr::ExprError {
+        span,
+        message: format!("unknown parameter `{n}`"),
+        help,
+    }
 }

@@ -8,27 +8,46 @@ use crate::include::FlatParam;
 use crate::model::{Expr, Parameter};
 use std::collections::HashMap;
 
-
 impl Ctx<'_> {
     pub fn parameters(&mut self, params: &[FlatParam]) -> Vec<Parameter> {
         let mut seen = HashMap::new();
         let mut index: HashMap<&str, usize> = HashMap::new();
         for (i, p) in params.iter().enumerate() {
             if expr::is_reserved(&p.name) {
-                let help = "`pi` and the function names (sin, cos, ...) are reserved in expressions";
-                self.sink.error_help(p.def_file, p.def_span.clone(), format!("`{}` cannot be a parameter name", p.name), help);
-            } else if self.define("parameter", p.def_file, p.def_span.clone(), &p.name, &mut seen) {
+                let help =
+                    "`pi` and the function names (sin, cos, ...) are reserved in expressions";
+                self.sink.error_help(
+                    p.def_file,
+                    p.def_span.clone(),
+                    format!("`{}` cannot be a parameter name", p.name),
+                    help,
+                );
+            } else if self.define(
+                "parameter",
+                p.def_file,
+                p.def_span.clone(),
+                &p.name,
+                &mut seen,
+            ) {
                 index.insert(&p.name, i);
             }
         }
-        let asts: Vec<Option<Ast>> = params.iter().map(|p| self.parse_scalar(p.value_file, &p.value)).collect();
+        let asts: Vec<Option<Ast>> = params
+            .iter()
+            .map(|p| self.parse_scalar(p.value_file, &p.value))
+            .collect();
         let deps = self.dependencies(params, &asts, &index);
         let order = self.dependency_order(params, &deps);
         self.build(params, &asts, &deps, &order)
     }
 
     /// For each parameter, the parameters its expression uses (`None`: an unknown name).
-    fn dependencies(&mut self, params: &[FlatParam], asts: &[Option<Ast>], index: &HashMap<&str, usize>) -> Vec<Option<HashMap<String, usize>>> {
+    fn dependencies(
+        &mut self,
+        params: &[FlatParam],
+        asts: &[Option<Ast>],
+        index: &HashMap<&str, usize>,
+    ) -> Vec<Option<HashMap<String, usize>>> {
         let mut out = Vec::new();
         for (p, ast) in params.iter().zip(asts) {
             let Some(ast) = ast else {
@@ -59,7 +78,11 @@ impl Ctx<'_> {
     }
 
     /// Depth-first order, dependencies first; cycles are reported once each.
-    fn dependency_order(&mut self, params: &[FlatParam], deps: &[Option<HashMap<String, usize>>]) -> Vec<usize> {
+    fn dependency_order(
+        &mut self,
+        params: &[FlatParam],
+        deps: &[Option<HashMap<String, usize>>],
+    ) -> Vec<usize> {
         // 0: not visited, 1: on the current path, 2: done.
         let mut state = vec![0u8; params.len()];
         let mut order = Vec::new();
@@ -70,7 +93,15 @@ impl Ctx<'_> {
         order
     }
 
-    fn visit(&mut self, i: usize, params: &[FlatParam], deps: &[Option<HashMap<String, usize>>], state: &mut [u8], path: &mut Vec<usize>, order: &mut Vec<usize>) -> bool {
+    fn visit(
+        &mut self,
+        i: usize,
+        params: &[FlatParam],
+        deps: &[Option<HashMap<String, usize>>],
+        state: &mut [u8],
+        path: &mut Vec<usize>,
+        order: &mut Vec<usize>,
+    ) -> bool {
         match state[i] {
             2 => return true,
             1 => {
@@ -96,14 +127,30 @@ impl Ctx<'_> {
 
     fn report_cycle(&mut self, i: usize, params: &[FlatParam], path: &[usize]) {
         let from = path.iter().position(|&j| j == i).unwrap_or(0);
-        let names: Vec<&str> = path[from..].iter().chain([&i]).map(|&j| params[j].name.as_str()).collect();
+        let names: Vec<&str> = path[from..]
+            .iter()
+            .chain([&i])
+            .map(|&j| params[j].name.as_str())
+            .collect();
         let p = &params[i];
-        let msg = format!("parameter `{}` depends on itself: {}", p.name, names.join(" -> "));
-        let help = "break the cycle: give one of these parameters a value that does not use the others";
-        self.sink.error_help(p.def_file, p.def_span.clone(), msg, help);
+        let msg = format!(
+            "parameter `{}` depends on itself: {}",
+            p.name,
+            names.join(" -> ")
+        );
+        let help =
+            "break the cycle: give one of these parameters a value that does not use the others";
+        self.sink
+            .error_help(p.def_file, p.def_span.clone(), msg, help);
     }
 
-    fn build(&mut self, params: &[FlatParam], asts: &[Option<Ast>], deps: &[Option<HashMap<String, usize>>], order: &[usize]) -> Vec<Parameter> {
+    fn build(
+        &mut self,
+        params: &[FlatParam],
+        asts: &[Option<Ast>],
+        deps: &[Option<HashMap<String, usize>>],
+        order: &[usize],
+    ) -> Vec<Parameter> {
         let mut new_id = vec![usize::MAX; params.len()];
         let mut out = Vec::new();
         for &i in order {
@@ -116,7 +163,12 @@ impl Ctx<'_> {
                     let value = match ast.eval(&|n| self.values[new_id[d[n]]]) {
                         Ok(v) => v,
                         Err(e) => {
-                            self.expr_error(p.value_file, &p.value, &super::scalar_text(&p.value), e);
+                            self.expr_error(
+                                p.value_file,
+                                &p.value,
+                                &super::scalar_text(&p.value),
+                                e,
+                            );
                             None
                         }
                     };
@@ -125,9 +177,12 @@ impl Ctx<'_> {
                 _ => (Expr::Num(0.0), None),
             };
             self.values.push(value);
-            out.push(Parameter { name: p.name.clone(), expr, runtime: p.runtime });
+            out.push(Parameter {
+                name: p.name.clone(),
+                expr,
+                runtime: p.runtime,
+            });
         }
         out
     }
 }
-
