@@ -183,15 +183,9 @@ impl Ctx<'_> {
         if let (Some(m), Some(s)) = (mass_value, &b.mass)
             && m < 0.0
         {
-            {
-                let help = "a mass is >= 0 (0 for a massless intermediate frame)";
-                self.sink.error_help(
-                    file,
-                    s.span(),
-                    format!("negative mass {m} of body `{name}`"),
-                    help,
-                );
-            }
+            let help = "a mass is >= 0 (0 for a massless intermediate frame)";
+            let msg = format!("negative mass {m} of body `{name}`");
+            self.sink.error_help(file, s.span(), msg, help);
         }
         let com = self.vec3(file, scope, b.com.as_ref());
         let inertia = self.inertia(item, mass_value);
