@@ -155,7 +155,6 @@ impl Ctx<'_> {
         let mut out = Vec::new();
         for &i in order {
             let p = &params[i];
-            new_id[i] = out.len();
             self.param_ids.insert(p.name.clone(), out.len());
             let (expr, value) = match (&asts[i], &deps[i]) {
                 (Some(ast), Some(d)) if d.values().all(|&j| new_id[j] != usize::MAX) => {
@@ -176,6 +175,8 @@ impl Ctx<'_> {
                 }
                 _ => (Expr::Num(0.0), None),
             };
+            // assigned after evaluation: a parameter that refers to itself stays unresolved
+            new_id[i] = out.len();
             self.values.push(value);
             out.push(Parameter {
                 name: p.name.clone(),
