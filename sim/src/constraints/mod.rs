@@ -1,1 +1,38 @@
-//! (to be written)
+//! Constrained equations of motion at run time (physics.md 4.3).
+//!
+//! `M q'' + Phi_q^T lambda = Q - bias`, `Phi(q, t) = 0`, `Phi_q q'' = gamma`.
+//!
+//! - [`Reducer`]: coordinate partitioning. Dependent coordinates u are chosen by full-pivoting
+//!   elimination of Phi_q and re-chosen when cond(Phi_u) degrades; positions by Newton on Phi,
+//!   velocities and accelerations from the constraint equations, then `M~ v'' = Q~` and the
+//!   multipliers from the u-rows.
+//! - [`Augmented`]: the augmented (index-1 DAE) formulation
+//!   `[[M, Phi_q^T], [Phi_q, 0]] [q''; lambda] = [Q - bias; gamma]` with optional Baumgarte
+//!   stabilisation and a projection onto the constraint manifold after each step.
+//! - [`RuntimeConstraint`]: constraints supplied at run time, appended after the model's rows
+//!   (the hook wheel-rail contact uses); [`SensorFixed`] is one built from sensor kinematics.
+//! - [`ode`]: first-order ODE adaptors of both formulations for [`crate::integrate`].
+//!
+//! Model/Data split: a [`ConstrainedSystem`] (model plus runtime constraints) is immutable and
+//! shared; a [`Reducer`] or [`Augmented`] is the workspace of one worker, sized once, and the
+//! per-step path allocates nothing. See docs/constraints.md.
+
+mod augmented;
+pub mod dense;
+mod error;
+pub mod ode;
+mod partition;
+mod reducer;
+mod runtime;
+mod stack;
+pub mod test_models;
+
+pub use augmented::{Augmented, AugmentedOptions, Baumgarte, VelocityProjection};
+pub use error::ConstraintError;
+pub use partition::Partition;
+pub use reducer::{Assembly, Reduced, Reducer, ReducerOptions, ReducerStats, TimeInputs};
+pub use runtime::{ConstraintContext, ConstraintRows, RuntimeConstraint, SensorFixed};
+pub use stack::{ConstrainedSystem, ConstraintStack, MassAndForces};
+
+#[cfg(test)]
+mod tests;

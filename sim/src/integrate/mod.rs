@@ -1,1 +1,106 @@
-//! (to be written)
+//! Integrators for first-order ODEs `y' = f(t, y)`, behind a small trait of our own: the model
+//! does not know which integrator runs it (style.md, diffsol). The caller owns the workspace, so
+//! repeated calls allocate nothing.
+//!
+//! - [`Dopri5`]: adaptive explicit Dormand-Prince 5(4) with error control (Hairer, Norsett and
+//!   Wanner, Solving ODE I, section II.4 and II.5; PI step control as in their DOPRI5 code).
+//! - [`Rk4`]: classical fixed-step Runge-Kutta of order 4.
+
+mod dopri5;
+mod rk4;
+
+pub use dopri5::{Dopri5, Dopri5Workspace};
+pub use rk4::{Rk4, Rk4Workspace};
+
+use std::fmt;
+
+/// A first-order system `y' = f(t, y)` of fixed dimension.
+pub trait OdeSystem {
+    type Error: std::error::Error + 'static;
+    fn dim(&self) -> usize;
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), Self::Error>;
+    /// Called after each accepted step (e.g. to project onto a constraint manifold). Return
+    /// `true` when `y` was changed in a way that changes `f(t, y)`, so that cached derivatives
+    /// are recomputed.
+    fn after_step(&mut self, _t: f64, _y: &mut [f64]) -> Result<bool, Self::Error> {
+        Ok(false)
+    }
+}
+
+/// Counters of one `integrate` call.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub accepted: usize,
+    pub rejected: usize,
+    pub evaluations: usize,
+}
+
+/// Failure of an integration, with the time it happened.
+#[derive(Debug)]
+pub enum IntegrateError<E> {
+    /// The right-hand side (or the after-step hook) failed.
+    System { t: f64, source: E },
+    /// The step size fell below the minimum while the error test kept failing.
+    StepTooSmall { t: f64, h: f64 },
+    /// The step limit of one call was reached.
+    MaxSteps { t: f64, steps: usize },
+    /// The state or its derivative became non-finite.
+    NonFinite { t: f64 },
+    /// Inconsistent buffer sizes or options.
+    InvalidInput { what: String },
+}
+
+impl<E: fmt::Display> fmt::Display for IntegrateError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IntegrateError::System { t, source } => write!(f, "at t = {t} s: {source}"),
+            IntegrateError::StepTooSmall { t, h } => {
+                write!(f, "step size {h:.3e} s below the minimum at t = {t} s")
+            }
+            IntegrateError::MaxSteps { t, steps } => {
+                write!(f, "step limit of {steps} reached at t = {t} s")
+            }
+            IntegrateError::NonFinite { t } => write!(f, "non-finite state at t = {t} s"),
+            IntegrateError::InvalidInput { what } => write!(f, "invalid input: {what}"),
+        }
+    }
+}
+
+impl<E: std::error::Error + 'static> std::error::Error for IntegrateError<E> {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            IntegrateError::System { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+/// An integrator: advances `y` from `t0` to `t1` (landing exactly on `t1`).
+pub trait Integrator {
+    type Workspace;
+    /// A workspace for systems of dimension `dim` (allocate once, reuse).
+    fn workspace(&self, dim: usize) -> Self::Workspace;
+    fn integrate<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        ws: &mut Self::Workspace,
+    ) -> Result<Stats, IntegrateError<S::Error>>;
+}
+
+pub(crate) fn rhs_checked<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    stats: &mut Stats,
+) -> Result<(), IntegrateError<S::Error>> {
+    stats.evaluations += 1;
+    sys.rhs(t, y, dy).map_err(|source| IntegrateError::System { t, source })?;
+    if dy.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(IntegrateError::NonFinite { t }) }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,177 @@
+//! The full constraint set of a run: the model's compiled constraints followed by the runtime
+//! ones, evaluated into one set of nalgebra buffers sized once.
+
+use super::error::ConstraintError;
+use super::runtime::{ConstraintContext, ConstraintRows, RuntimeConstraint};
+use model_api::{ConstraintEval, Dynamics, Inputs, SensorKinematics};
+use nalgebra::{DMatrix, DVector};
+
+/// The immutable part of a constrained run: the model and the runtime constraints appended to its
+/// own (the "Model" of the Model/Data split; the reducer's buffers are the "Data").
+#[derive(Clone, Copy)]
+pub struct ConstrainedSystem<'a> {
+    pub model: &'a dyn Dynamics,
+    pub runtime: &'a [&'a dyn RuntimeConstraint],
+}
+
+impl<'a> ConstrainedSystem<'a> {
+    pub fn new(model: &'a dyn Dynamics) -> Self {
+        ConstrainedSystem { model, runtime: &[] }
+    }
+    pub fn with_runtime(model: &'a dyn Dynamics, runtime: &'a [&'a dyn RuntimeConstraint]) -> Self {
+        ConstrainedSystem { model, runtime }
+    }
+    pub fn nq(&self) -> usize {
+        self.model.info().nq()
+    }
+    /// Total number of constraint equations: model rows, then runtime rows.
+    pub fn constraint_count(&self) -> usize {
+        self.model.constraint_count() + self.runtime.iter().map(|c| c.count()).sum::<usize>()
+    }
+}
+
+/// Evaluated constraints `Phi, Phi_q, Phi_t, gamma` of a [`ConstrainedSystem`] (all rows).
+pub struct ConstraintStack {
+    pub n: usize,
+    pub m: usize,
+    m_model: usize,
+    model_eval: ConstraintEval,
+    rt_phi: Vec<f64>,
+    rt_phi_q: Vec<f64>,
+    rt_phi_t: Vec<f64>,
+    rt_gamma: Vec<f64>,
+    sensors: Vec<SensorKinematics>,
+    pub phi: DVector<f64>,
+    pub phi_q: DMatrix<f64>,
+    pub phi_t: DVector<f64>,
+    pub gamma: DVector<f64>,
+}
+
+impl ConstraintStack {
+    pub fn new(sys: &ConstrainedSystem) -> Self {
+        let n = sys.nq();
+        let m_model = sys.model.constraint_count();
+        let m = sys.constraint_count();
+        let m_rt = m - m_model;
+        let needs_sensors = sys.runtime.iter().any(|c| c.uses_sensors());
+        let ns = if needs_sensors { sys.model.info().sensors.len() } else { 0 };
+        ConstraintStack {
+            n,
+            m,
+            m_model,
+            model_eval: ConstraintEval::new(m_model, n),
+            rt_phi: vec![0.0; m_rt],
+            rt_phi_q: vec![0.0; m_rt * n],
+            rt_phi_t: vec![0.0; m_rt],
+            rt_gamma: vec![0.0; m_rt],
+            sensors: (0..ns).map(|_| SensorKinematics::new(n)).collect(),
+            phi: DVector::zeros(m),
+            phi_q: DMatrix::zeros(m, n),
+            phi_t: DVector::zeros(m),
+            gamma: DVector::zeros(m),
+        }
+    }
+
+    /// Evaluate every row at `x`. Allocates nothing.
+    pub fn evaluate(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
+        let (n, mm) = (self.n, self.m_model);
+        if sys.constraint_count() != self.m || sys.nq() != n {
+            return Err(ConstraintError::InvalidInput {
+                what: format!(
+                    "constraint set changed size: workspace {} x {}, system {} x {}",
+                    self.m,
+                    n,
+                    sys.constraint_count(),
+                    sys.nq()
+                ),
+            });
+        }
+        if mm > 0 {
+            sys.model.constraints(x, &mut self.model_eval);
+            for i in 0..mm {
+                self.phi[i] = self.model_eval.phi[i];
+                self.phi_t[i] = self.model_eval.phi_t[i];
+                self.gamma[i] = self.model_eval.gamma[i];
+                for j in 0..n {
+                    self.phi_q[(i, j)] = self.model_eval.phi_q[i * n + j];
+                }
+            }
+        }
+        if !sys.runtime.is_empty() {
+            if !self.sensors.is_empty() {
+                sys.model.sensors(x, &mut self.sensors);
+            }
+            let ctx = ConstraintContext { model: sys.model, x, sensors: &self.sensors };
+            let mut r0 = 0;
+            for c in sys.runtime {
+                let k = c.count();
+                c.eval(
+                    &ctx,
+                    ConstraintRows {
+                        phi: &mut self.rt_phi[r0..r0 + k],
+                        phi_q: &mut self.rt_phi_q[r0 * n..(r0 + k) * n],
+                        phi_t: &mut self.rt_phi_t[r0..r0 + k],
+                        gamma: &mut self.rt_gamma[r0..r0 + k],
+                    },
+                );
+                r0 += k;
+            }
+            for r in 0..r0 {
+                let i = mm + r;
+                self.phi[i] = self.rt_phi[r];
+                self.phi_t[i] = self.rt_phi_t[r];
+                self.gamma[i] = self.rt_gamma[r];
+                for j in 0..n {
+                    self.phi_q[(i, j)] = self.rt_phi_q[r * n + j];
+                }
+            }
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(finite(self.phi.as_slice())
+            && finite(self.phi_q.as_slice())
+            && finite(self.phi_t.as_slice())
+            && finite(self.gamma.as_slice()))
+        {
+            return Err(ConstraintError::NonFinite { t: x.t, what: "constraints" });
+        }
+        Ok(())
+    }
+}
+
+/// Mass matrix and right-hand side `Q - bias` of a model at a state, in nalgebra buffers.
+pub struct MassAndForces {
+    pub mass: DMatrix<f64>,
+    /// `Q - bias` (physics.md 4.3 calls it Q).
+    pub rhs: DVector<f64>,
+    m_rowmajor: Vec<f64>,
+    bias: Vec<f64>,
+    forces: Vec<f64>,
+}
+
+impl MassAndForces {
+    pub fn new(n: usize) -> Self {
+        MassAndForces {
+            mass: DMatrix::zeros(n, n),
+            rhs: DVector::zeros(n),
+            m_rowmajor: vec![0.0; n * n],
+            bias: vec![0.0; n],
+            forces: vec![0.0; n],
+        }
+    }
+
+    pub fn evaluate(&mut self, model: &dyn Dynamics, x: &Inputs) -> Result<(), ConstraintError> {
+        let n = self.rhs.len();
+        model.mass_matrix_and_bias(x, &mut self.m_rowmajor, &mut self.bias);
+        model.forces(x, &mut self.forces);
+        for i in 0..n {
+            self.rhs[i] = self.forces[i] - self.bias[i];
+            for j in 0..n {
+                self.mass[(i, j)] = self.m_rowmajor[i * n + j];
+            }
+        }
+        if !self.mass.iter().chain(self.rhs.iter()).all(|v| v.is_finite()) {
+            return Err(ConstraintError::NonFinite { t: x.t, what: "mass matrix or forces" });
+        }
+        Ok(())
+    }
+}
