@@ -1,0 +1,123 @@
+use super::*;
+use std::convert::Infallible;
+
+/// y'' = -y as [y, y'].
+struct Oscillator;
+impl OdeSystem for Oscillator {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        dy[0] = y[1];
+        dy[1] = -y[0];
+        Ok(())
+    }
+}
+
+/// Planar Kepler problem, mu = 1: [x, y, vx, vy].
+struct Kepler;
+impl OdeSystem for Kepler {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        4
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        let r3 = (y[0] * y[0] + y[1] * y[1]).powf(1.5);
+        dy[0] = y[2];
+        dy[1] = y[3];
+        dy[2] = -y[0] / r3;
+        dy[3] = -y[1] / r3;
+        Ok(())
+    }
+}
+
+fn kepler_energy(y: &[f64]) -> f64 {
+    0.5 * (y[2] * y[2] + y[3] * y[3]) - 1.0 / (y[0] * y[0] + y[1] * y[1]).sqrt()
+}
+
+/// y' = y^2, y(0) = 1: blows up at t = 1.
+struct BlowUp;
+impl OdeSystem for BlowUp {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        dy[0] = y[0] * y[0];
+        Ok(())
+    }
+}
+
+#[test]
+fn dopri5_harmonic_oscillator_to_1e9() {
+    let solver = Dopri5::with_tolerances(1e-12, 1e-14);
+    let mut ws = solver.workspace(2);
+    let mut y = [1.0, 0.0];
+    let mut t = 0.0;
+    let mut worst: f64 = 0.0;
+    // Many output points: the carried step size keeps successive calls cheap.
+    for i in 1..=100 {
+        let t1 = 0.1 * i as f64;
+        solver.integrate(&mut Oscillator, t, t1, &mut y, &mut ws).unwrap();
+        t = t1;
+        worst = worst.max((y[0] - t.cos()).abs()).max((y[1] + t.sin()).abs());
+    }
+    assert_eq!(t, 10.0);
+    assert!(worst < 1e-9, "max error {worst:e}");
+}
+
+#[test]
+fn dopri5_kepler_orbit_energy_and_period() {
+    // Eccentricity 0.5, semi-major axis 1: period 2 pi, start at periapsis.
+    let e: f64 = 0.5;
+    let mut y = [1.0 - e, 0.0, 0.0, ((1.0 + e) / (1.0 - e)).sqrt()];
+    let y0 = y;
+    let e0 = kepler_energy(&y);
+    let solver = Dopri5::with_tolerances(1e-11, 1e-13);
+    let mut ws = solver.workspace(4);
+    let period = 2.0 * std::f64::consts::PI;
+    let mut worst: f64 = 0.0;
+    for k in 0..3 {
+        let stats = solver.integrate(&mut Kepler, k as f64 * period, (k + 1) as f64 * period, &mut y, &mut ws).unwrap();
+        assert!(stats.accepted > 100);
+        worst = worst.max(((kepler_energy(&y) - e0) / e0).abs());
+    }
+    assert!(worst < 1e-9, "relative energy error {worst:e}");
+    // Back at periapsis after three periods.
+    let pos_err = ((y[0] - y0[0]).powi(2) + (y[1] - y0[1]).powi(2)).sqrt();
+    assert!(pos_err < 1e-7, "position error after 3 periods {pos_err:e}");
+}
+
+#[test]
+fn dopri5_reports_blow_up_with_time() {
+    let solver = Dopri5 { max_steps: 10_000, h_min: 1e-10, ..Dopri5::with_tolerances(1e-8, 1e-8) };
+    let mut ws = solver.workspace(1);
+    let mut y = [1.0];
+    let err = solver.integrate(&mut BlowUp, 0.0, 2.0, &mut y, &mut ws).unwrap_err();
+    let t = match err {
+        IntegrateError::StepTooSmall { t, .. } | IntegrateError::MaxSteps { t, .. } | IntegrateError::NonFinite { t } => t,
+        e => panic!("unexpected {e}"),
+    };
+    assert!((t - 1.0).abs() < 1e-3, "failure at t = {t}");
+    let limited = Dopri5 { max_steps: 5, ..Dopri5::with_tolerances(1e-10, 1e-10) };
+    let mut ws = limited.workspace(2);
+    let mut y = [1.0, 0.0];
+    let err = limited.integrate(&mut Oscillator, 0.0, 10.0, &mut y, &mut ws).unwrap_err();
+    assert!(matches!(err, IntegrateError::MaxSteps { steps: 5, t } if t > 0.0 && t < 10.0), "{err}");
+}
+
+#[test]
+fn rk4_is_fourth_order() {
+    let err_at = |h: f64| {
+        let mut y = [1.0, 0.0];
+        let solver = Rk4 { h };
+        let mut ws = solver.workspace(2);
+        solver.integrate(&mut Oscillator, 0.0, 5.0, &mut y, &mut ws).unwrap();
+        (y[0] - 5.0f64.cos()).abs()
+    };
+    let (e1, e2) = (err_at(0.05), err_at(0.025));
+    let order = (e1 / e2).log2();
+    assert!((order - 4.0).abs() < 0.1, "observed order {order}");
+    assert!(e2 < 1e-6);
+}
