@@ -92,7 +92,7 @@ pub fn lu_solve_transpose(lu: &DMatrix<f64>, piv: &[usize], b: &mut [f64]) {
     }
 }
 
-/// 1-norm of a square matrix (largest column sum of absolute values).
+/// 1-norm of a matrix of any shape (largest column sum of absolute values).
 pub fn norm1(a: &DMatrix<f64>) -> f64 {
     a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max)
 }

@@ -10,7 +10,7 @@ use nalgebra::DMatrix;
 pub struct Partition {
     pub dependent: Vec<usize>,
     pub independent: Vec<usize>,
-    /// 1-norm condition estimate of Phi_u when this partition was chosen.
+    /// Conditioning measure kappa = ||Phi_q||_1 ||Phi_u^-1||_1 when this partition was chosen.
     pub condition_at_choice: f64,
     /// Time at which it was chosen.
     pub chosen_at: f64,

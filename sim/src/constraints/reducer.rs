@@ -33,11 +33,13 @@ pub struct ReducerOptions {
     pub position_tol: f64,
     /// Newton iteration limit.
     pub max_iterations: usize,
-    /// Re-choose u when cond_1(Phi_u) exceeds this factor times its value at the last choice ...
+    /// Re-choose u when the conditioning measure kappa = ||Phi_q||_1 ||Phi_u^-1||_1 (an upper
+    /// bound of cond_1(Phi_u)) exceeds this factor times its value at the last choice ...
     pub repartition_growth: f64,
     /// ... or exceeds this absolute bound, whichever is smaller.
     pub repartition_condition: f64,
-    /// A freshly chosen Phi_u worse than this (or a pivot ratio below its inverse) is singular.
+    /// A freshly chosen Phi_u with kappa above this (or a full-pivoting pivot ratio below its
+    /// inverse) is a singular configuration.
     pub singular_condition: f64,
 }
 
@@ -46,8 +48,10 @@ impl Default for ReducerOptions {
         ReducerOptions {
             position_tol: 1e-12,
             max_iterations: 20,
-            repartition_growth: 1e3,
-            repartition_condition: 1e8,
+            // Measured on the pendulum swing (docs/constraints.md): growth 1e3 let the energy drift
+            // to 2e-8 at rtol 1e-12, growth 10 to 3e-12 with fewer evaluations.
+            repartition_growth: 10.0,
+            repartition_condition: 1e6,
             singular_condition: 1e12,
         }
     }
@@ -72,7 +76,7 @@ pub struct Reduced {
     pub m_reduced: DMatrix<f64>,
     /// Q~ (k).
     pub q_reduced: DVector<f64>,
-    /// 1-norm condition estimate of Phi_u at this state.
+    /// Conditioning measure kappa = ||Phi_q||_1 ||Phi_u^-1||_1 (estimated) at this state.
     pub condition: f64,
 }
 
@@ -220,15 +224,19 @@ impl Reducer {
         Ok(())
     }
 
-    /// Gather Phi_u from the evaluated Phi_q and factor it; returns its condition estimate
-    /// (infinite at an exactly zero pivot).
+    /// Gather Phi_u from the evaluated Phi_q and factor it; returns the conditioning measure
+    /// `kappa = ||Phi_q||_1 ||Phi_u^-1||_1` (infinite at an exactly zero pivot).
+    ///
+    /// The norm is that of the whole Phi_q, not of Phi_u: cond(Phi_u) alone is blind to a Phi_u
+    /// that shrinks against Phi_v (a 1 x 1 Phi_u always has condition 1), while what matters is
+    /// the size of `Phi_u^-1 Phi_v` and of the Newton steps. kappa >= cond_1(Phi_u).
     fn factor_phi_u(&mut self) -> f64 {
         for (c, &j) in self.partition.dependent.iter().enumerate() {
             for i in 0..self.m {
                 self.lu[(i, c)] = self.stack.phi_q[(i, j)];
             }
         }
-        let norm = dense::norm1(&self.lu);
+        let norm = dense::norm1(&self.stack.phi_q);
         if dense::lu_factor(&mut self.lu, &mut self.piv).is_err() {
             return f64::INFINITY;
         }

@@ -469,7 +469,7 @@ fn per_step_path_allocates_nothing() {
     let mut aug = Augmented::new(&sys, AugmentedOptions::default()).unwrap();
     let (mut qw, mut qdw) = (q.clone(), qd.clone());
     let ptr_before = red.reduced().m_reduced.as_ptr();
-    let mut step = |red: &mut Reducer, aug: &mut Augmented, qw: &mut Vec<f64>, qdw: &mut Vec<f64>| {
+    let step = |red: &mut Reducer, aug: &mut Augmented, qw: &mut Vec<f64>, qdw: &mut Vec<f64>| {
         qw[2] += 1e-3;
         red.assemble(&sys, qw, qdw, &AT0).unwrap();
         red.accelerations(&sys, &inputs(qw, qdw, 0.0)).unwrap();
@@ -494,3 +494,4 @@ fn per_step_path_allocates_nothing() {
     assert!(stats.accepted > 3);
     assert_eq!(allocation::count() - before, 0, "allocations while integrating");
 }
+
