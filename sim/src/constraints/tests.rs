@@ -230,7 +230,7 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
     let solver = Dopri5::with_tolerances(1e-11, 1e-12);
     let mut ws = solver.workspace(18);
     let (mut t, mut worst_e, mut worst_phi, mut worst_rate): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
-    let t_end = 5.0;
+    let t_end = 10.0;
     let mut eval = ConstraintEval::new(8, 9);
     let mut crank_turn = 0.0;
     let mut last_crank = y[2];
@@ -251,6 +251,7 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
     }
     let stats = ode.reducer.stats();
     assert!(stats.repartitions >= 1, "no re-partition: {stats:?}");
+    assert_ne!(ode.reducer.independent(), &[8], "still on the first partition");
     assert!(crank_turn > 10.0 * std::f64::consts::TAU, "crank turned only {crank_turn} rad");
     assert!(worst_phi < 1e-10, "position residual {worst_phi:e}");
     assert!(worst_rate < 1e-10, "velocity residual {worst_rate:e}");
