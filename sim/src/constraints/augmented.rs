@@ -78,11 +78,17 @@ pub struct Augmented {
 }
 
 impl Augmented {
-    pub fn new(sys: &ConstrainedSystem, options: AugmentedOptions) -> Result<Self, ConstraintError> {
+    pub fn new(
+        sys: &ConstrainedSystem,
+        options: AugmentedOptions,
+    ) -> Result<Self, ConstraintError> {
         let n = sys.nq();
         let m = sys.constraint_count();
         if m >= n {
-            return Err(ConstraintError::Locked { constraints: m, coordinates: n });
+            return Err(ConstraintError::Locked {
+                constraints: m,
+                coordinates: n,
+            });
         }
         Ok(Augmented {
             options,
@@ -122,8 +128,18 @@ impl Augmented {
     fn check_rank(&mut self, t: f64) -> Result<f64, ConstraintError> {
         let tol = 1.0 / self.options.singular_condition;
         self.chooser
-            .choose(&self.stack.phi_q, &self.no_pins, tol, &mut self.dep_scratch, &mut self.ind_scratch)
-            .map_err(|d| ConstraintError::Singular { t, equations: d.equations, condition: d.condition })
+            .choose(
+                &self.stack.phi_q,
+                &self.no_pins,
+                tol,
+                &mut self.dep_scratch,
+                &mut self.ind_scratch,
+            )
+            .map_err(|d| ConstraintError::Singular {
+                t,
+                equations: d.equations,
+                condition: d.condition,
+            })
     }
 
     /// Solve `[[M, Phi_q^T], [Phi_q, 0]] [q''; lambda] = [Q - bias; gamma - 2 alpha Phi' - beta^2 Phi]`.
@@ -153,7 +169,8 @@ impl Augmented {
                 self.kkt[(j, n + i)] = a;
                 rate += a * x.qd[j];
             }
-            self.sol[n + i] = self.stack.gamma[i] - 2.0 * alpha * rate - beta * beta * self.stack.phi[i];
+            self.sol[n + i] =
+                self.stack.gamma[i] - 2.0 * alpha * rate - beta * beta * self.stack.phi[i];
         }
         if let Err(pivot) = dense::lu_factor(&mut self.kkt, &mut self.kkt_piv) {
             return Err(ConstraintError::MassNotPositiveDefinite { t, pivot });
@@ -166,7 +183,10 @@ impl Augmented {
             self.lambda[i] = self.sol[n + i];
         }
         if !self.sol.iter().all(|v| v.is_finite()) {
-            return Err(ConstraintError::NonFinite { t, what: "augmented accelerations" });
+            return Err(ConstraintError::NonFinite {
+                t,
+                what: "augmented accelerations",
+            });
         }
         Ok((&self.qdd, &self.lambda))
     }
@@ -178,7 +198,11 @@ impl Augmented {
             for j in 0..=i {
                 let mut s = 0.0;
                 for c in 0..n {
-                    let wc = if weighted { self.w[(c, j)] } else { self.stack.phi_q[(j, c)] };
+                    let wc = if weighted {
+                        self.w[(c, j)]
+                    } else {
+                        self.stack.phi_q[(j, c)]
+                    };
                     s += self.stack.phi_q[(i, c)] * wc;
                 }
                 self.gram[(i, j)] = s;
@@ -187,7 +211,11 @@ impl Augmented {
         }
         if dense::cholesky(&mut self.gram).is_err() {
             self.check_rank(t)?;
-            return Err(ConstraintError::Singular { t, equations: (0..m).collect(), condition: f64::INFINITY });
+            return Err(ConstraintError::Singular {
+                t,
+                equations: (0..m).collect(),
+                condition: f64::INFINITY,
+            });
         }
         Ok(())
     }
@@ -206,7 +234,10 @@ impl Augmented {
             self.stack.evaluate(sys, &at.at(&*q, &self.zeros_n))?;
             residual = self.stack.phi.amax();
             if residual <= self.options.position_tol {
-                return Ok(Assembly { iterations: it, residual_norm: residual });
+                return Ok(Assembly {
+                    iterations: it,
+                    residual_norm: residual,
+                });
             }
             if it == self.options.max_iterations {
                 break;
@@ -227,7 +258,11 @@ impl Augmented {
         }
         Err(ConstraintError::NotConverged {
             t,
-            residual_norm: if residual.is_finite() { residual } else { f64::INFINITY },
+            residual_norm: if residual.is_finite() {
+                residual
+            } else {
+                f64::INFINITY
+            },
             iterations: self.options.max_iterations,
         })
     }
@@ -273,7 +308,11 @@ impl Augmented {
         for j in 0..n {
             let mut s = 0.0;
             for i in 0..m {
-                let wji = if weighted { self.w[(j, i)] } else { self.stack.phi_q[(i, j)] };
+                let wji = if weighted {
+                    self.w[(j, i)]
+                } else {
+                    self.stack.phi_q[(i, j)]
+                };
                 s += wji * self.y_m[i];
             }
             qd[j] -= s;

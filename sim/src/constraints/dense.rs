@@ -94,13 +94,20 @@ pub fn lu_solve_transpose(lu: &DMatrix<f64>, piv: &[usize], b: &mut [f64]) {
 
 /// 1-norm of a matrix of any shape (largest column sum of absolute values).
 pub fn norm1(a: &DMatrix<f64>) -> f64 {
-    a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max)
+    a.column_iter()
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// Estimate of `||A^-1||_1` from the LU factors: Hager's method as refined by Higham
 /// (Higham 2002, Algorithm 15.4 without the parallel restarts), at most 5 iterations and two
 /// solves each. `x` and `y` are scratch vectors of length n.
-pub fn inverse_norm1_estimate(lu: &DMatrix<f64>, piv: &[usize], x: &mut [f64], y: &mut [f64]) -> f64 {
+pub fn inverse_norm1_estimate(
+    lu: &DMatrix<f64>,
+    piv: &[usize],
+    x: &mut [f64],
+    y: &mut [f64],
+) -> f64 {
     let n = lu.nrows();
     if n == 0 {
         return 0.0;
@@ -125,7 +132,11 @@ pub fn inverse_norm1_estimate(lu: &DMatrix<f64>, piv: &[usize], x: &mut [f64], y
             }
         }
         // z^T x_prev with x_prev = e_last (or the uniform start): stop when no further ascent.
-        let ztx = if iter == 0 { x.iter().sum::<f64>() / nf } else { x[last_j] };
+        let ztx = if iter == 0 {
+            x.iter().sum::<f64>() / nf
+        } else {
+            x[last_j]
+        };
         if iter > 0 && (zmax <= ztx || j == last_j) {
             break;
         }
@@ -192,12 +203,16 @@ mod tests {
     use super::*;
 
     fn test_matrix() -> DMatrix<f64> {
-        DMatrix::from_row_slice(4, 4, &[
-            2.0, 1.0, 0.5, 0.0, //
-            0.3, -4.0, 1.0, 2.0, //
-            1.0, 0.0, 3.0, -1.0, //
-            0.0, 2.5, -1.0, 1.5,
-        ])
+        DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                2.0, 1.0, 0.5, 0.0, //
+                0.3, -4.0, 1.0, 2.0, //
+                1.0, 0.0, 3.0, -1.0, //
+                0.0, 2.5, -1.0, 1.5,
+            ],
+        )
     }
 
     #[test]
@@ -230,7 +245,10 @@ mod tests {
         let (mut x, mut y) = ([0.0; 4], [0.0; 4]);
         let est = norm1(&a) * inverse_norm1_estimate(&lu, &piv, &mut x, &mut y);
         // The estimator is a lower bound, exact on small well-behaved matrices.
-        assert!(est <= exact * (1.0 + 1e-12) && est >= 0.3 * exact, "est {est} exact {exact}");
+        assert!(
+            est <= exact * (1.0 + 1e-12) && est >= 0.3 * exact,
+            "est {est} exact {exact}"
+        );
     }
 
     #[test]

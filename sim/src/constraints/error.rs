@@ -9,11 +9,22 @@ pub enum ConstraintError {
     /// dependent coordinates gives a usable Phi_u. `equations` are the constraint rows that are
     /// linearly dependent on each other (model rows first, then runtime rows, physics.md 4.3);
     /// `condition` is the estimated condition number (infinite for an exact rank loss).
-    Singular { t: f64, equations: Vec<usize>, condition: f64 },
+    Singular {
+        t: f64,
+        equations: Vec<usize>,
+        condition: f64,
+    },
     /// Newton iteration on Phi (position assembly or projection) did not reach the tolerance.
-    NotConverged { t: f64, residual_norm: f64, iterations: usize },
+    NotConverged {
+        t: f64,
+        residual_norm: f64,
+        iterations: usize,
+    },
     /// No independent coordinate is left: as many (or more) constraint equations as coordinates.
-    Locked { constraints: usize, coordinates: usize },
+    Locked {
+        constraints: usize,
+        coordinates: usize,
+    },
     /// The reduced mass matrix M~ (or M itself) is not positive definite.
     MassNotPositiveDefinite { t: f64, pivot: usize },
     /// The model returned a non-finite number.
@@ -25,17 +36,28 @@ pub enum ConstraintError {
 impl fmt::Display for ConstraintError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ConstraintError::Singular { t, equations, condition } => write!(
+            ConstraintError::Singular {
+                t,
+                equations,
+                condition,
+            } => write!(
                 f,
                 "singular constraint configuration at t = {t} s: equations {equations:?} are dependent \
                  (condition number {condition:.3e})"
             ),
-            ConstraintError::NotConverged { t, residual_norm, iterations } => write!(
+            ConstraintError::NotConverged {
+                t,
+                residual_norm,
+                iterations,
+            } => write!(
                 f,
                 "constraint assembly did not converge at t = {t} s: residual norm {residual_norm:.3e} \
                  after {iterations} iterations"
             ),
-            ConstraintError::Locked { constraints, coordinates } => write!(
+            ConstraintError::Locked {
+                constraints,
+                coordinates,
+            } => write!(
                 f,
                 "locked mechanism: {constraints} constraint equations for {coordinates} coordinates \
                  leave no independent coordinate"

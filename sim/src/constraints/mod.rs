@@ -17,6 +17,9 @@
 //! shared; a [`Reducer`] or [`Augmented`] is the workspace of one worker, sized once, and the
 //! per-step path allocates nothing. See docs/constraints.md.
 
+// Dense numeric kernels read more clearly with index loops over several arrays at once.
+#![allow(clippy::needless_range_loop)]
+
 mod augmented;
 pub mod dense;
 mod error;

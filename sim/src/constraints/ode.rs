@@ -60,7 +60,11 @@ pub struct ReducedOde<'a> {
 impl<'a> ReducedOde<'a> {
     pub fn new(sys: ConstrainedSystem<'a>, reducer: Reducer) -> Self {
         let frame = Frame::new(&sys);
-        ReducedOde { sys, reducer, frame }
+        ReducedOde {
+            sys,
+            reducer,
+            frame,
+        }
     }
     /// Runtime parameter values (default: the model's defaults).
     pub fn set_params(&mut self, params: &[f64]) {
@@ -74,7 +78,11 @@ impl<'a> ReducedOde<'a> {
     pub fn assemble(&mut self, t: f64, y: &mut [f64]) -> Result<(), ConstraintError> {
         let f = &mut self.frame;
         f.load(t, y);
-        let at = TimeInputs { t, driven: &f.driven, params: &f.params };
+        let at = TimeInputs {
+            t,
+            driven: &f.driven,
+            params: &f.params,
+        };
         self.reducer.assemble(&self.sys, &mut f.q, &mut f.qd, &at)?;
         y[..f.n].copy_from_slice(&f.q);
         y[f.n..].copy_from_slice(&f.qd);
@@ -90,7 +98,11 @@ impl OdeSystem for ReducedOde<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), ConstraintError> {
         let f = &mut self.frame;
         f.load(t, y);
-        let at = TimeInputs { t, driven: &f.driven, params: &f.params };
+        let at = TimeInputs {
+            t,
+            driven: &f.driven,
+            params: &f.params,
+        };
         self.reducer.assemble(&self.sys, &mut f.q, &mut f.qd, &at)?;
         let out = self.reducer.accelerations(&self.sys, &at.at(&f.q, &f.qd))?;
         dydt[..f.n].copy_from_slice(&f.qd);
@@ -116,7 +128,12 @@ pub struct AugmentedOde<'a> {
 impl<'a> AugmentedOde<'a> {
     pub fn new(sys: ConstrainedSystem<'a>, augmented: Augmented) -> Self {
         let frame = Frame::new(&sys);
-        AugmentedOde { sys, augmented, project: true, frame }
+        AugmentedOde {
+            sys,
+            augmented,
+            project: true,
+            frame,
+        }
     }
     pub fn set_params(&mut self, params: &[f64]) {
         self.frame.params.copy_from_slice(params);
@@ -128,8 +145,13 @@ impl<'a> AugmentedOde<'a> {
     pub fn project_state(&mut self, t: f64, y: &mut [f64]) -> Result<(), ConstraintError> {
         let f = &mut self.frame;
         f.load(t, y);
-        let at = TimeInputs { t, driven: &f.driven, params: &f.params };
-        self.augmented.project(&self.sys, &mut f.q, &mut f.qd, &at)?;
+        let at = TimeInputs {
+            t,
+            driven: &f.driven,
+            params: &f.params,
+        };
+        self.augmented
+            .project(&self.sys, &mut f.q, &mut f.qd, &at)?;
         y[..f.n].copy_from_slice(&f.q);
         y[f.n..].copy_from_slice(&f.qd);
         Ok(())
@@ -144,8 +166,14 @@ impl OdeSystem for AugmentedOde<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), ConstraintError> {
         let f = &mut self.frame;
         f.load(t, y);
-        let at = TimeInputs { t, driven: &f.driven, params: &f.params };
-        let (qdd, _) = self.augmented.accelerations(&self.sys, &at.at(&f.q, &f.qd))?;
+        let at = TimeInputs {
+            t,
+            driven: &f.driven,
+            params: &f.params,
+        };
+        let (qdd, _) = self
+            .augmented
+            .accelerations(&self.sys, &at.at(&f.q, &f.qd))?;
         dydt[..f.n].copy_from_slice(&y[f.n..]);
         dydt[f.n..].copy_from_slice(qdd.as_slice());
         Ok(())

@@ -119,7 +119,11 @@ impl Chooser {
                 b += 1;
             }
         }
-        Ok(if m == 0 { 1.0 } else { first_pivot / last_pivot })
+        Ok(if m == 0 {
+            1.0
+        } else {
+            first_pivot / last_pivot
+        })
     }
 
     /// Rows k.. of the eliminated matrix are (numerically) zero: row r of the operation record
@@ -138,10 +142,16 @@ impl Chooser {
         }
         let coeffs = self.ops.row(best_row);
         let cmax = coeffs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let mut equations: Vec<usize> =
-            (0..m).filter(|&j| coeffs[j].abs() > 1e-8 * cmax).collect();
+        let mut equations: Vec<usize> = (0..m).filter(|&j| coeffs[j].abs() > 1e-8 * cmax).collect();
         equations.sort_unstable();
-        let condition = if remaining > 0.0 { first_pivot / remaining } else { f64::INFINITY };
-        RankDeficiency { equations, condition }
+        let condition = if remaining > 0.0 {
+            first_pivot / remaining
+        } else {
+            f64::INFINITY
+        };
+        RankDeficiency {
+            equations,
+            condition,
+        }
     }
 }

@@ -22,7 +22,13 @@ impl<'a> TimeInputs<'a> {
     where
         'a: 'b,
     {
-        Inputs { q, qd, driven: self.driven, t: self.t, params: self.params }
+        Inputs {
+            q,
+            qd,
+            driven: self.driven,
+            t: self.t,
+            params: self.params,
+        }
     }
 }
 
@@ -122,7 +128,10 @@ impl Reducer {
         let n = sys.nq();
         let m = sys.constraint_count();
         if m >= n {
-            return Err(ConstraintError::Locked { constraints: m, coordinates: n });
+            return Err(ConstraintError::Locked {
+                constraints: m,
+                coordinates: n,
+            });
         }
         let k = n - m;
         Ok(Reducer {
@@ -203,9 +212,15 @@ impl Reducer {
     /// within the bounds and replaced automatically afterwards, like a chosen one.
     pub fn set_partition(&mut self, independent: &[usize]) -> Result<(), ConstraintError> {
         let distinct = (0..self.n).filter(|j| independent.contains(j)).count();
-        if independent.len() != self.k || distinct != self.k || independent.iter().any(|&c| c >= self.n) {
+        if independent.len() != self.k
+            || distinct != self.k
+            || independent.iter().any(|&c| c >= self.n)
+        {
             return Err(ConstraintError::InvalidInput {
-                what: format!("set_partition needs {} distinct coordinates below {}", self.k, self.n),
+                what: format!(
+                    "set_partition needs {} distinct coordinates below {}",
+                    self.k, self.n
+                ),
             });
         }
         let (mut a, mut b) = (0, 0);
@@ -240,7 +255,8 @@ impl Reducer {
         if dense::lu_factor(&mut self.lu, &mut self.piv).is_err() {
             return f64::INFINITY;
         }
-        let inv = dense::inverse_norm1_estimate(&self.lu, &self.piv, &mut self.cond_x, &mut self.cond_y);
+        let inv =
+            dense::inverse_norm1_estimate(&self.lu, &self.piv, &mut self.cond_x, &mut self.cond_y);
         let c = norm * inv;
         if c.is_finite() { c } else { f64::INFINITY }
     }
@@ -255,7 +271,11 @@ impl Reducer {
             &mut self.partition.dependent,
             &mut self.partition.independent,
         ) {
-            return Err(ConstraintError::Singular { t, equations: def.equations, condition: def.condition });
+            return Err(ConstraintError::Singular {
+                t,
+                equations: def.equations,
+                condition: def.condition,
+            });
         }
         let cond = self.factor_phi_u();
         if cond > self.options.singular_condition {
@@ -285,7 +305,11 @@ impl Reducer {
             }
             equations = (0..m).filter(|&i| w[i].abs() > 1e-6).collect();
         }
-        ConstraintError::Singular { t, equations, condition }
+        ConstraintError::Singular {
+            t,
+            equations,
+            condition,
+        }
     }
 
     /// Keep the partition or re-choose it (physics.md 4.3; bound in [`ReducerOptions`]), leaving
@@ -307,7 +331,11 @@ impl Reducer {
                 }
                 let bound = (self.options.repartition_growth * self.partition.condition_at_choice)
                     .min(self.options.repartition_condition);
-                if cond > bound { self.choose(t) } else { Ok(cond) }
+                if cond > bound {
+                    self.choose(t)
+                } else {
+                    Ok(cond)
+                }
             }
         }
     }
@@ -326,12 +354,19 @@ impl Reducer {
             self.stack.evaluate(sys, &at.at(&*q, &self.zeros_n))?;
             residual = self.stack.phi.amax();
             if residual <= self.options.position_tol {
-                return Ok(Assembly { iterations: it, residual_norm: residual });
+                return Ok(Assembly {
+                    iterations: it,
+                    residual_norm: residual,
+                });
             }
             if it == self.options.max_iterations {
                 break;
             }
-            let cond = if it == 0 { self.refresh_partition(t)? } else { self.factor_phi_u() };
+            let cond = if it == 0 {
+                self.refresh_partition(t)?
+            } else {
+                self.factor_phi_u()
+            };
             if !cond.is_finite() {
                 return Err(self.singular_error(t, cond));
             }
@@ -349,7 +384,11 @@ impl Reducer {
         }
         Err(ConstraintError::NotConverged {
             t,
-            residual_norm: if residual.is_finite() { residual } else { f64::INFINITY },
+            residual_norm: if residual.is_finite() {
+                residual
+            } else {
+                f64::INFINITY
+            },
             iterations: self.options.max_iterations,
         })
     }
@@ -396,7 +435,11 @@ impl Reducer {
 
     /// Accelerations at an assembled state: M~ v'' = Q~ (physics.md 4.3), u'' from gamma and the
     /// multipliers from the u-rows, `Phi_u^T lambda = Q_u - M_uu u'' - M_uv v''`.
-    pub fn accelerations(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<&Reduced, ConstraintError> {
+    pub fn accelerations(
+        &mut self,
+        sys: &ConstrainedSystem,
+        x: &Inputs,
+    ) -> Result<&Reduced, ConstraintError> {
         let t = x.t;
         self.stack.evaluate(sys, x)?;
         self.mf.evaluate(sys.model, x)?;
@@ -484,8 +527,17 @@ impl Reducer {
             self.out.lambda[i] = s;
         }
         dense::lu_solve_transpose(&self.lu, &self.piv, self.out.lambda.as_mut_slice());
-        if !self.out.qdd.iter().chain(self.out.lambda.iter()).all(|v| v.is_finite()) {
-            return Err(ConstraintError::NonFinite { t, what: "reduced accelerations" });
+        if !self
+            .out
+            .qdd
+            .iter()
+            .chain(self.out.lambda.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err(ConstraintError::NonFinite {
+                t,
+                what: "reduced accelerations",
+            });
         }
         Ok(&self.out)
     }

@@ -67,7 +67,9 @@ impl RuntimeConstraint for SensorFixed {
             let row = &mut out.phi_q[i * nq..(i + 1) * nq];
             let mut jqd = 0.0;
             for (j, r) in row.iter_mut().enumerate() {
-                *r = d[0] * s.jacobian[j] + d[1] * s.jacobian[nq + j] + d[2] * s.jacobian[2 * nq + j];
+                *r = d[0] * s.jacobian[j]
+                    + d[1] * s.jacobian[nq + j]
+                    + d[2] * s.jacobian[2 * nq + j];
                 jqd += *r * ctx.x.qd[j];
             }
             out.phi_t[i] = dot3(&s.velocity) - jqd;

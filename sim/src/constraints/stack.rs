@@ -16,7 +16,10 @@ pub struct ConstrainedSystem<'a> {
 
 impl<'a> ConstrainedSystem<'a> {
     pub fn new(model: &'a dyn Dynamics) -> Self {
-        ConstrainedSystem { model, runtime: &[] }
+        ConstrainedSystem {
+            model,
+            runtime: &[],
+        }
     }
     pub fn with_runtime(model: &'a dyn Dynamics, runtime: &'a [&'a dyn RuntimeConstraint]) -> Self {
         ConstrainedSystem { model, runtime }
@@ -54,7 +57,11 @@ impl ConstraintStack {
         let m = sys.constraint_count();
         let m_rt = m - m_model;
         let needs_sensors = sys.runtime.iter().any(|c| c.uses_sensors());
-        let ns = if needs_sensors { sys.model.info().sensors.len() } else { 0 };
+        let ns = if needs_sensors {
+            sys.model.info().sensors.len()
+        } else {
+            0
+        };
         ConstraintStack {
             n,
             m,
@@ -101,7 +108,11 @@ impl ConstraintStack {
             if !self.sensors.is_empty() {
                 sys.model.sensors(x, &mut self.sensors);
             }
-            let ctx = ConstraintContext { model: sys.model, x, sensors: &self.sensors };
+            let ctx = ConstraintContext {
+                model: sys.model,
+                x,
+                sensors: &self.sensors,
+            };
             let mut r0 = 0;
             for c in sys.runtime {
                 let k = c.count();
@@ -132,7 +143,10 @@ impl ConstraintStack {
             && finite(self.phi_t.as_slice())
             && finite(self.gamma.as_slice()))
         {
-            return Err(ConstraintError::NonFinite { t: x.t, what: "constraints" });
+            return Err(ConstraintError::NonFinite {
+                t: x.t,
+                what: "constraints",
+            });
         }
         Ok(())
     }
@@ -169,8 +183,16 @@ impl MassAndForces {
                 self.mass[(i, j)] = self.m_rowmajor[i * n + j];
             }
         }
-        if !self.mass.iter().chain(self.rhs.iter()).all(|v| v.is_finite()) {
-            return Err(ConstraintError::NonFinite { t: x.t, what: "mass matrix or forces" });
+        if !self
+            .mass
+            .iter()
+            .chain(self.rhs.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err(ConstraintError::NonFinite {
+                t: x.t,
+                what: "mass matrix or forces",
+            });
         }
         Ok(())
     }

@@ -26,7 +26,12 @@ pub struct PointPendulum {
 
 impl PointPendulum {
     pub fn new(mass: f64, length: f64, g: f64) -> Self {
-        PointPendulum { mass, length, g, info: info("point_pendulum", &["x", "z"], &[]) }
+        PointPendulum {
+            mass,
+            length,
+            g,
+            info: info("point_pendulum", &["x", "z"], &[]),
+        }
     }
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         0.5 * self.mass * (qd[0] * qd[0] + qd[1] * qd[1]) + self.mass * self.g * q[1]
@@ -75,10 +80,18 @@ pub struct RigidBody2d {
 
 impl RigidBody2d {
     pub fn new(mass: f64, inertia: f64, pin_offset: f64, g: f64) -> Self {
-        RigidBody2d { mass, inertia, pin_offset, g, info: info("rigid_body_2d", &["x", "z", "theta"], &["pin"]) }
+        RigidBody2d {
+            mass,
+            inertia,
+            pin_offset,
+            g,
+            info: info("rigid_body_2d", &["x", "z", "theta"], &["pin"]),
+        }
     }
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> f64 {
-        0.5 * self.mass * (qd[0] * qd[0] + qd[1] * qd[1]) + 0.5 * self.inertia * qd[2] * qd[2] + self.mass * self.g * q[1]
+        0.5 * self.mass * (qd[0] * qd[0] + qd[1] * qd[1])
+            + 0.5 * self.inertia * qd[2] * qd[2]
+            + self.mass * self.g * q[1]
     }
 }
 
@@ -132,7 +145,9 @@ pub struct FourBar {
 }
 
 /// Pin pairs: `sum(sign_r r_i + sign_e (L_i / 2) e(theta_i)) = c` with e = (cos, sin).
-const PAIRS: [(&[(usize, f64, f64)], bool); 4] = [
+/// `(link, sign_r, sign_e)` terms of a pin pair, and whether its right side is D (else A = 0).
+type PinPair = (&'static [(usize, f64, f64)], bool);
+const PAIRS: [PinPair; 4] = [
     (&[(0, 1.0, -1.0)], false),
     (&[(0, 1.0, 1.0), (1, -1.0, 1.0)], false),
     (&[(1, 1.0, 1.0), (2, -1.0, -1.0)], false),
@@ -142,12 +157,20 @@ const PAIRS: [(&[(usize, f64, f64)], bool); 4] = [
 impl FourBar {
     /// The brief's proportions: ground 0.4, crank 0.1, coupler 0.35, rocker 0.3 (m).
     pub fn standard(g: f64) -> Self {
-        FourBar { ground: 0.4, lengths: [0.1, 0.35, 0.3], masses: [1.0, 2.0, 1.5], g, info: Self::make_info() }
+        FourBar {
+            ground: 0.4,
+            lengths: [0.1, 0.35, 0.3],
+            masses: [1.0, 2.0, 1.5],
+            g,
+            info: Self::make_info(),
+        }
     }
     fn make_info() -> ModelInfo {
         info(
             "four_bar",
-            &["x1", "z1", "theta1", "x2", "z2", "theta2", "x3", "z3", "theta3"],
+            &[
+                "x1", "z1", "theta1", "x2", "z2", "theta2", "x3", "z3", "theta3",
+            ],
             &[],
         )
     }
@@ -158,7 +181,9 @@ impl FourBar {
         (0..3)
             .map(|i| {
                 let (vx, vz, w) = (qd[3 * i], qd[3 * i + 1], qd[3 * i + 2]);
-                0.5 * self.masses[i] * (vx * vx + vz * vz) + 0.5 * self.inertia(i) * w * w + self.masses[i] * self.g * q[3 * i + 1]
+                0.5 * self.masses[i] * (vx * vx + vz * vz)
+                    + 0.5 * self.inertia(i) * w * w
+                    + self.masses[i] * self.g * q[3 * i + 1]
             })
             .sum()
     }
@@ -221,7 +246,11 @@ impl Dynamics for FourBar {
         out.phi_t.fill(0.0);
         for (p, (terms, at_d)) in PAIRS.iter().enumerate() {
             let (rx, rz) = (2 * p, 2 * p + 1);
-            let mut phi = if *at_d { [-self.ground, 0.0] } else { [0.0, 0.0] };
+            let mut phi = if *at_d {
+                [-self.ground, 0.0]
+            } else {
+                [0.0, 0.0]
+            };
             let mut gamma = [0.0, 0.0];
             for &(i, sr, se) in terms.iter() {
                 let h = 0.5 * self.lengths[i];
@@ -252,7 +281,9 @@ pub struct TwinSphere {
 
 impl Default for TwinSphere {
     fn default() -> Self {
-        TwinSphere { info: info("twin_sphere", &["x", "y", "z"], &[]) }
+        TwinSphere {
+            info: info("twin_sphere", &["x", "y", "z"], &[]),
+        }
     }
 }
 

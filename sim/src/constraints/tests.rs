@@ -6,14 +6,24 @@ use super::*;
 use crate::integrate::{Dopri5, Integrator};
 use model_api::{ConstraintEval, Dynamics, Inputs};
 
-const AT0: TimeInputs<'static> = TimeInputs { t: 0.0, driven: &[], params: &[] };
+const AT0: TimeInputs<'static> = TimeInputs {
+    t: 0.0,
+    driven: &[],
+    params: &[],
+};
 
 fn at(t: f64) -> TimeInputs<'static> {
     TimeInputs { t, ..AT0 }
 }
 
 fn inputs<'a>(q: &'a [f64], qd: &'a [f64], t: f64) -> Inputs<'a> {
-    Inputs { q, qd, driven: &[], t, params: &[] }
+    Inputs {
+        q,
+        qd,
+        driven: &[],
+        t,
+        params: &[],
+    }
 }
 
 /// Deterministic generator for "random" states (xorshift64*).
@@ -34,7 +44,11 @@ fn eval_all(sys: &ConstrainedSystem, q: &[f64], qd: &[f64]) -> (Vec<f64>, Vec<f6
     // Row-major Phi_q.
     let (m, n) = stack.phi_q.shape();
     let pq: Vec<f64> = (0..m * n).map(|k| stack.phi_q[(k / n, k % n)]).collect();
-    (stack.phi.as_slice().to_vec(), pq, stack.gamma.as_slice().to_vec())
+    (
+        stack.phi.as_slice().to_vec(),
+        pq,
+        stack.gamma.as_slice().to_vec(),
+    )
 }
 
 /// Phi_q against central differences of Phi, and gamma = -(Phi_q q')_q q' against central
@@ -52,18 +66,28 @@ fn check_derivatives(sys: &ConstrainedSystem, q: &[f64], qd: &[f64], tol: f64) {
         let (fm, _, _) = eval_all(sys, &qm, qd);
         for i in 0..m {
             let fd = (fp[i] - fm[i]) / (2.0 * eps);
-            assert!((fd - pq[i * n + j]).abs() < tol, "Phi_q[{i},{j}] = {} vs fd {fd}", pq[i * n + j]);
+            assert!(
+                (fd - pq[i * n + j]).abs() < tol,
+                "Phi_q[{i},{j}] = {} vs fd {fd}",
+                pq[i * n + j]
+            );
         }
     }
     let shifted = |s: f64| {
         let qs: Vec<f64> = (0..n).map(|j| q[j] + s * qd[j]).collect();
         let (_, p, _) = eval_all(sys, &qs, qd);
-        (0..m).map(|i| (0..n).map(|j| p[i * n + j] * qd[j]).sum::<f64>()).collect::<Vec<f64>>()
+        (0..m)
+            .map(|i| (0..n).map(|j| p[i * n + j] * qd[j]).sum::<f64>())
+            .collect::<Vec<f64>>()
     };
     let (rp, rm) = (shifted(eps), shifted(-eps));
     for i in 0..m {
         let fd = -(rp[i] - rm[i]) / (2.0 * eps);
-        assert!((fd - gamma[i]).abs() < tol * (1.0 + gamma[i].abs()), "gamma[{i}] = {} vs fd {fd}", gamma[i]);
+        assert!(
+            (fd - gamma[i]).abs() < tol * (1.0 + gamma[i].abs()),
+            "gamma[{i}] = {} vs fd {fd}",
+            gamma[i]
+        );
     }
 }
 
@@ -82,7 +106,11 @@ fn four_bar_jacobian_and_gamma_match_finite_differences() {
 #[test]
 fn sensor_fixed_rows_match_finite_differences() {
     let body = RigidBody2d::new(3.0, 0.2, 0.5, 9.81);
-    let pin = SensorFixed { sensor: 0, ground_point: [0.1, 0.0, -0.2], directions: vec![[1.0, 0.0, 0.0], [0.6, 0.0, 0.8]] };
+    let pin = SensorFixed {
+        sensor: 0,
+        ground_point: [0.1, 0.0, -0.2],
+        directions: vec![[1.0, 0.0, 0.0], [0.6, 0.0, 0.8]],
+    };
     let rt: [&dyn RuntimeConstraint; 1] = [&pin];
     let sys = ConstrainedSystem::with_runtime(&body, &rt);
     check_derivatives(&sys, &[0.3, -0.4, 0.7], &[1.0, -2.0, 3.0], 1e-7);
@@ -105,7 +133,8 @@ fn four_bar_assembly_matches_closed_form_over_a_revolution() {
         for j in 0..9 {
             let d = if j % 3 == 2 {
                 // angles modulo 2 pi
-                ((q[j] - exact[j] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)) - std::f64::consts::PI
+                ((q[j] - exact[j] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU))
+                    - std::f64::consts::PI
             } else {
                 q[j] - exact[j]
             };
@@ -133,7 +162,11 @@ fn point_pendulum_tension_along_a_swing() {
         let t1 = 0.025 * k as f64;
         solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap();
         t = t1;
-        let lambda = ode.reducer.accelerations(&ode.sys, &inputs(&y[..2], &y[2..], t)).unwrap().lambda[0];
+        let lambda = ode
+            .reducer
+            .accelerations(&ode.sys, &inputs(&y[..2], &y[2..], t))
+            .unwrap()
+            .lambda[0];
         // Phi = (x^2 + z^2 - l^2) / 2, so the rod tension is lambda l; energy gives
         // theta'^2 = 2 g (cos theta - cos theta0) / l, hence T = m g (3 cos theta - 2 cos theta0).
         let cos_theta = -y[1] / l;
@@ -147,7 +180,11 @@ fn point_pendulum_tension_along_a_swing() {
 fn compound_pendulum_through_runtime_sensor_constraint() {
     let (m, inertia, l, g) = (3.0, 0.2, 0.5, 9.81);
     let body = RigidBody2d::new(m, inertia, l, g);
-    let pin = SensorFixed { sensor: 0, ground_point: [0.0; 3], directions: vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]] };
+    let pin = SensorFixed {
+        sensor: 0,
+        ground_point: [0.0; 3],
+        directions: vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    };
     let rt: [&dyn RuntimeConstraint; 1] = [&pin];
     let sys = ConstrainedSystem::with_runtime(&body, &rt);
     let red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
@@ -165,22 +202,35 @@ fn compound_pendulum_through_runtime_sensor_constraint() {
         let t1 = 0.05 * k as f64;
         solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap();
         t = t1;
-        let out = ode.reducer.accelerations(&ode.sys, &inputs(&y[..3], &y[3..], t)).unwrap();
+        let out = ode
+            .reducer
+            .accelerations(&ode.sys, &inputs(&y[..3], &y[3..], t))
+            .unwrap();
         let (th, w) = (y[2], y[5]);
         let thdd = -m * g * l * th.sin() / (inertia + m * l * l);
         let ax = l * (th.cos() * thdd - th.sin() * w * w);
         let az = l * (th.sin() * thdd + th.cos() * w * w);
         let (lx, lz) = (-m * ax, -m * (az + g));
         let scale = m * g;
-        worst_l = worst_l.max((out.lambda[0] - lx).abs() / scale).max((out.lambda[1] - lz).abs() / scale);
+        worst_l = worst_l
+            .max((out.lambda[0] - lx).abs() / scale)
+            .max((out.lambda[1] - lz).abs() / scale);
         assert!((out.qdd[2] - thdd).abs() < 1e-9 * thdd.abs().max(1.0));
         worst_e = worst_e.max(((body.energy(&y[..3], &y[3..]) - e0) / e0).abs());
     }
-    assert!(worst_l < 1e-10, "pin force error {worst_l:e} (relative to m g)");
+    assert!(
+        worst_l < 1e-10,
+        "pin force error {worst_l:e} (relative to m g)"
+    );
     assert!(worst_e < 1e-9, "energy drift {worst_e:e}");
 }
 
-fn four_bar_state(fb: &FourBar, red: &mut Reducer, theta1: f64, omega: f64) -> (Vec<f64>, Vec<f64>) {
+fn four_bar_state(
+    fb: &FourBar,
+    red: &mut Reducer,
+    theta1: f64,
+    omega: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let sys = ConstrainedSystem::new(fb);
     let q = fb.configuration(theta1).to_vec();
     let mut qd = vec![0.0; 9];
@@ -200,13 +250,20 @@ fn partitioning_and_augmented_agree_at_random_states() {
     let mut rng = Rng(42);
     let mut worst: f64 = 0.0;
     for _ in 0..25 {
-        let (q, qd) = four_bar_state(&fb, &mut red, rng.uniform(0.0, 6.3), rng.uniform(-20.0, 20.0));
+        let (q, qd) = four_bar_state(
+            &fb,
+            &mut red,
+            rng.uniform(0.0, 6.3),
+            rng.uniform(-20.0, 20.0),
+        );
         let x = inputs(&q, &qd, 0.0);
         let r = red.accelerations(&sys, &x).unwrap().clone();
         let (qdd, lambda) = aug.accelerations(&sys, &x).unwrap();
         let sa = qdd.amax().max(1.0);
         let sl = lambda.amax().max(1.0);
-        worst = worst.max((&r.qdd - qdd).amax() / sa).max((&r.lambda - lambda).amax() / sl);
+        worst = worst
+            .max((&r.qdd - qdd).amax() / sa)
+            .max((&r.lambda - lambda).amax() / sl);
         // The reduced accelerations satisfy the acceleration constraint and the equations of motion.
         let stack = red.constraints();
         assert!((&stack.phi_q * &r.qdd - &stack.gamma).amax() < 1e-9 * sa);
@@ -229,7 +286,8 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
     let e0 = fb.energy(&y[..9], &y[9..]);
     let solver = Dopri5::with_tolerances(1e-11, 1e-12);
     let mut ws = solver.workspace(18);
-    let (mut t, mut worst_e, mut worst_phi, mut worst_rate): (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+    let (mut t, mut worst_e, mut worst_phi, mut worst_rate): (f64, f64, f64, f64) =
+        (0.0, 0.0, 0.0, 0.0);
     let t_end = 10.0;
     let mut eval = ConstraintEval::new(8, 9);
     let mut crank_turn = 0.0;
@@ -237,7 +295,10 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
     let mut evaluations = 0;
     while t < t_end {
         let t1 = t + 0.05;
-        evaluations += solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap().evaluations;
+        evaluations += solver
+            .integrate(&mut ode, t, t1, &mut y, &mut ws)
+            .unwrap()
+            .evaluations;
         t = t1;
         worst_e = worst_e.max(((fb.energy(&y[..9], &y[9..]) - e0) / e0).abs());
         fb.constraints(&inputs(&y[..9], &y[9..], t), &mut eval);
@@ -251,8 +312,15 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
     }
     let stats = ode.reducer.stats();
     assert!(stats.repartitions >= 1, "no re-partition: {stats:?}");
-    assert_ne!(ode.reducer.independent(), &[8], "still on the first partition");
-    assert!(crank_turn > 10.0 * std::f64::consts::TAU, "crank turned only {crank_turn} rad");
+    assert_ne!(
+        ode.reducer.independent(),
+        &[8],
+        "still on the first partition"
+    );
+    assert!(
+        crank_turn > 10.0 * std::f64::consts::TAU,
+        "crank turned only {crank_turn} rad"
+    );
     assert!(worst_phi < 1e-10, "position residual {worst_phi:e}");
     assert!(worst_rate < 1e-10, "velocity residual {worst_rate:e}");
     assert!(worst_e < 1e-8, "relative energy drift {worst_e:e}");
@@ -290,21 +358,36 @@ fn baumgarte_damps_constraint_drift() {
     let p = PointPendulum::new(1.0, 1.0, 9.81);
     let sys = ConstrainedSystem::new(&p);
     let drift_after = |b: Baumgarte| {
-        let aug = Augmented::new(&sys, AugmentedOptions { baumgarte: b, ..Default::default() }).unwrap();
+        let aug = Augmented::new(
+            &sys,
+            AugmentedOptions {
+                baumgarte: b,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let mut ode = AugmentedOde::new(sys, aug);
         ode.project = false;
         // 1 % too long, moving tangentially.
         let mut y = [1.01, 0.0, 0.0, 1.0];
         let solver = Dopri5::with_tolerances(1e-10, 1e-12);
         let mut ws = solver.workspace(4);
-        solver.integrate(&mut ode, 0.0, 3.0, &mut y, &mut ws).unwrap();
+        solver
+            .integrate(&mut ode, 0.0, 3.0, &mut y, &mut ws)
+            .unwrap();
         (0.5 * (y[0] * y[0] + y[1] * y[1] - 1.0)).abs()
     };
     let initial = 0.5 * (1.01f64 * 1.01 - 1.0);
     let none = drift_after(Baumgarte::default());
-    let damped = drift_after(Baumgarte { alpha: 5.0, beta: 5.0 });
+    let damped = drift_after(Baumgarte {
+        alpha: 5.0,
+        beta: 5.0,
+    });
     // Unstabilised: the violation is an invariant of the index-1 form (Phi'' = 0, Phi' = 0 here).
-    assert!((none - initial).abs() < 1e-6 * initial, "{none} vs {initial}");
+    assert!(
+        (none - initial).abs() < 1e-6 * initial,
+        "{none} vs {initial}"
+    );
     // alpha = beta: critically damped, Phi ~ (1 + 5 t) exp(-5 t) Phi0 ~ 5e-6 Phi0 at 3 s.
     assert!(damped < 1e-5 * initial, "damped drift {damped:e}");
 }
@@ -314,18 +397,33 @@ fn velocity_projection_metrics() {
     let fb = FourBar::standard(0.0);
     let sys = ConstrainedSystem::new(&fb);
     let q = fb.configuration(1.0).to_vec();
-    for metric in [VelocityProjection::MassWeighted, VelocityProjection::LeastSquares] {
-        let mut aug = Augmented::new(&sys, AugmentedOptions { velocity_projection: metric, ..Default::default() }).unwrap();
+    for metric in [
+        VelocityProjection::MassWeighted,
+        VelocityProjection::LeastSquares,
+    ] {
+        let mut aug = Augmented::new(
+            &sys,
+            AugmentedOptions {
+                velocity_projection: metric,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let mut qd: Vec<f64> = (0..9).map(|j| 0.3 * j as f64 - 1.0).collect();
         let qd0 = qd.clone();
         aug.project_velocities(&sys, &q, &mut qd, &AT0).unwrap();
         let st = aug.constraints();
         let pq = &st.phi_q;
         let rate = pq * nalgebra::DVector::from_column_slice(&qd);
-        assert!(rate.amax() < 1e-12, "{metric:?}: residual rate {}", rate.amax());
+        assert!(
+            rate.amax() < 1e-12,
+            "{metric:?}: residual rate {}",
+            rate.amax()
+        );
         // The correction lies in the range of W Phi_q^T (W = M^-1 or I): orthogonal, in that
         // metric, to every admissible velocity, e.g. the projected one.
-        let dq = nalgebra::DVector::from_column_slice(&qd0) - nalgebra::DVector::from_column_slice(&qd);
+        let dq =
+            nalgebra::DVector::from_column_slice(&qd0) - nalgebra::DVector::from_column_slice(&qd);
         let mut mdq = dq.clone();
         if metric == VelocityProjection::MassWeighted {
             for i in 0..3 {
@@ -335,7 +433,10 @@ fn velocity_projection_metrics() {
             }
         }
         let ortho = mdq.dot(&nalgebra::DVector::from_column_slice(&qd));
-        assert!(ortho.abs() < 1e-12 * mdq.norm() * 10.0, "{metric:?}: not orthogonal ({ortho:e})");
+        assert!(
+            ortho.abs() < 1e-12 * mdq.norm() * 10.0,
+            "{metric:?}: not orthogonal ({ortho:e})"
+        );
     }
     // Positions: Gauss-Newton onto the manifold from a perturbed configuration.
     let mut aug = Augmented::new(&sys, AugmentedOptions::default()).unwrap();
@@ -356,10 +457,17 @@ fn redundant_constraints_are_a_singular_error() {
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
     let err = red.accelerations(&sys, &inputs(&q, &qd, 1.5)).unwrap_err();
     match &err {
-        ConstraintError::Singular { t, equations, condition } => {
+        ConstraintError::Singular {
+            t,
+            equations,
+            condition,
+        } => {
             assert_eq!(*t, 1.5);
             assert_eq!(equations, &vec![0, 1]);
-            assert!(!condition.is_nan() && *condition > 1e12, "condition {condition}");
+            assert!(
+                !condition.is_nan() && *condition > 1e12,
+                "condition {condition}"
+            );
         }
         e => panic!("unexpected {e}"),
     }
@@ -367,29 +475,61 @@ fn redundant_constraints_are_a_singular_error() {
     assert!(msg.contains("t = 1.5") && msg.contains("[0, 1]"), "{msg}");
     let mut aug = Augmented::new(&sys, AugmentedOptions::default()).unwrap();
     let err = aug.accelerations(&sys, &inputs(&q, &qd, 2.5)).unwrap_err();
-    assert!(matches!(err, ConstraintError::Singular { t: 2.5, ref equations, .. } if equations == &[0, 1]), "{err}");
+    assert!(
+        matches!(err, ConstraintError::Singular { t: 2.5, ref equations, .. } if equations == &[0, 1]),
+        "{err}"
+    );
 }
 
 #[test]
 fn nearly_dependent_constraints_report_a_finite_condition() {
     // Two pins of a compound pendulum at almost the same point: the two x rows nearly coincide.
     let body = RigidBody2d::new(1.0, 0.1, 0.5, 9.81);
-    let a = SensorFixed { sensor: 0, ground_point: [0.0; 3], directions: vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]] };
-    let b = SensorFixed { sensor: 0, ground_point: [0.0; 3], directions: vec![[1.0, 0.0, 1e-14]] };
+    let a = SensorFixed {
+        sensor: 0,
+        ground_point: [0.0; 3],
+        directions: vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+    let b = SensorFixed {
+        sensor: 0,
+        ground_point: [0.0; 3],
+        directions: vec![[1.0, 0.0, 1e-14]],
+    };
     let rt: [&dyn RuntimeConstraint; 2] = [&a, &b];
     let sys = ConstrainedSystem::with_runtime(&body, &rt);
     // Three equations, three coordinates: locked.
-    assert!(matches!(Reducer::new(&sys, ReducerOptions::default()), Err(ConstraintError::Locked { constraints: 3, coordinates: 3 })));
-    let rt1: [&dyn RuntimeConstraint; 2] = [&b, &SensorFixed { directions: vec![[1.0, 0.0, 0.0]], ..a.clone() }];
+    assert!(matches!(
+        Reducer::new(&sys, ReducerOptions::default()),
+        Err(ConstraintError::Locked {
+            constraints: 3,
+            coordinates: 3
+        })
+    ));
+    let rt1: [&dyn RuntimeConstraint; 2] = [
+        &b,
+        &SensorFixed {
+            directions: vec![[1.0, 0.0, 0.0]],
+            ..a.clone()
+        },
+    ];
     let sys = ConstrainedSystem::with_runtime(&body, &rt1);
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
     let q = [0.5 * 0.3f64.sin(), -0.5 * 0.3f64.cos(), 0.3];
-    let err = red.accelerations(&sys, &inputs(&q, &[0.0; 3], 0.25)).unwrap_err();
+    let err = red
+        .accelerations(&sys, &inputs(&q, &[0.0; 3], 0.25))
+        .unwrap_err();
     match err {
-        ConstraintError::Singular { t, equations, condition } => {
+        ConstraintError::Singular {
+            t,
+            equations,
+            condition,
+        } => {
             assert_eq!(t, 0.25);
             assert_eq!(equations, vec![0, 1]);
-            assert!(condition.is_finite() && condition > 1e12, "condition {condition:e}");
+            assert!(
+                condition.is_finite() && condition > 1e12,
+                "condition {condition:e}"
+            );
         }
         e => panic!("unexpected {e}"),
     }
@@ -399,15 +539,29 @@ fn nearly_dependent_constraints_report_a_finite_condition() {
 fn assembly_failure_reports_residual_and_iterations() {
     let p = PointPendulum::new(1.0, 1.0, 9.81);
     let sys = ConstrainedSystem::new(&p);
-    let mut red = Reducer::new(&sys, ReducerOptions { max_iterations: 15, ..Default::default() }).unwrap();
+    let mut red = Reducer::new(
+        &sys,
+        ReducerOptions {
+            max_iterations: 15,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     red.set_partition(&[0]).unwrap(); // x independent, held at 2 > l: no solution for z
     let mut q = [2.0, 0.3];
     let err = red.assemble_positions(&sys, &mut q, &at(0.75)).unwrap_err();
     match err {
-        ConstraintError::NotConverged { t, residual_norm, iterations } => {
+        ConstraintError::NotConverged {
+            t,
+            residual_norm,
+            iterations,
+        } => {
             assert_eq!((t, iterations), (0.75, 15));
             // min over z of |(4 + z^2 - 1) / 2| is 1.5.
-            assert!(residual_norm.is_finite() && residual_norm >= 1.5, "{residual_norm}");
+            assert!(
+                residual_norm.is_finite() && residual_norm >= 1.5,
+                "{residual_norm}"
+            );
         }
         e => panic!("unexpected {e}"),
     }
@@ -420,7 +574,9 @@ fn a_singular_partition_is_replaced_not_used() {
     let sys = ConstrainedSystem::new(&p);
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
     red.set_partition(&[1]).unwrap(); // x dependent: Phi_u = x = 0 below the pivot
-    let out = red.accelerations(&sys, &inputs(&[0.0, -1.0], &[2.0, 0.0], 0.0)).unwrap();
+    let out = red
+        .accelerations(&sys, &inputs(&[0.0, -1.0], &[2.0, 0.0], 0.0))
+        .unwrap();
     // lambda l = T = m (g cos 0 + l w^2) = 9.81 + 4.
     assert!((out.lambda[0] - 13.81).abs() < 1e-12, "{}", out.lambda[0]);
     assert_eq!(red.dependent(), &[1]);
@@ -481,7 +637,11 @@ fn per_step_path_allocates_nothing() {
     let before = allocation::count();
     step(&mut red, &mut aug, &mut qw, &mut qdw);
     step(&mut red, &mut aug, &mut qw, &mut qdw);
-    assert_eq!(allocation::count() - before, 0, "allocations in the per-step path");
+    assert_eq!(
+        allocation::count() - before,
+        0,
+        "allocations in the per-step path"
+    );
     assert_eq!(red.reduced().m_reduced.as_ptr(), ptr_before);
 
     // And a whole integrator call over the reduced equations, workspace reused.
@@ -489,10 +649,17 @@ fn per_step_path_allocates_nothing() {
     let mut y = [q, qd].concat();
     let solver = Dopri5::with_tolerances(1e-9, 1e-10);
     let mut ws = solver.workspace(18);
-    solver.integrate(&mut ode, 0.0, 0.01, &mut y, &mut ws).unwrap();
+    solver
+        .integrate(&mut ode, 0.0, 0.01, &mut y, &mut ws)
+        .unwrap();
     let before = allocation::count();
-    let stats = solver.integrate(&mut ode, 0.01, 0.2, &mut y, &mut ws).unwrap();
+    let stats = solver
+        .integrate(&mut ode, 0.01, 0.2, &mut y, &mut ws)
+        .unwrap();
     assert!(stats.accepted > 3);
-    assert_eq!(allocation::count() - before, 0, "allocations while integrating");
+    assert_eq!(
+        allocation::count() - before,
+        0,
+        "allocations while integrating"
+    );
 }
-

@@ -1,7 +1,7 @@
 //! Dormand-Prince 5(4) with embedded error estimate, FSAL, and PI step-size control
 //! (Hairer, Norsett, Wanner, Solving ODE I, 2nd ed., Table II.5.2 and section II.4).
 
-use super::{rhs_checked, IntegrateError, Integrator, OdeSystem, Stats};
+use super::{IntegrateError, Integrator, OdeSystem, Stats, rhs_checked};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -54,13 +54,24 @@ pub struct Dopri5 {
 
 impl Default for Dopri5 {
     fn default() -> Self {
-        Dopri5 { rtol: 1e-6, atol: 1e-9, max_steps: 100_000, h_min: 1e-12, h_max: f64::INFINITY, h_init: None }
+        Dopri5 {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_steps: 100_000,
+            h_min: 1e-12,
+            h_max: f64::INFINITY,
+            h_init: None,
+        }
     }
 }
 
 impl Dopri5 {
     pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        Dopri5 { rtol, atol, ..Default::default() }
+        Dopri5 {
+            rtol,
+            atol,
+            ..Default::default()
+        }
     }
 }
 
@@ -108,7 +119,11 @@ impl Dopri5 {
         let n = y.len();
         let d0 = self.norm(y, y, y);
         let d1 = self.norm(y, y, &ws.k[0]);
-        let h0 = if d0 < 1e-10 || d1 < 1e-10 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = if d0 < 1e-10 || d1 < 1e-10 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         let h0 = h0.min(self.h_max).min(span);
         for i in 0..n {
             ws.stage[i] = y[i] + h0 * ws.k[0][i];
@@ -120,7 +135,11 @@ impl Dopri5 {
         }
         let d2 = self.norm(y, y, &ws.y_new) / h0;
         let dm = d1.max(d2);
-        let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
+        let h1 = if dm <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dm).powf(0.2)
+        };
         Ok((100.0 * h0).min(h1).min(self.h_max).min(span))
     }
 }
@@ -147,7 +166,14 @@ impl Integrator for Dopri5 {
         ws: &mut Dopri5Workspace,
     ) -> Result<Stats, IntegrateError<S::Error>> {
         let n = y.len();
-        if ws.stage.len() != n || sys.dim() != n || t1 < t0 || !(self.rtol >= 0.0 && self.atol >= 0.0) {
+        if ws.stage.len() != n
+            || sys.dim() != n
+            || t1 < t0
+            || self.rtol.is_nan()
+            || self.atol.is_nan()
+            || self.rtol < 0.0
+            || self.atol < 0.0
+        {
             return Err(IntegrateError::InvalidInput {
                 what: "dopri5: dimension mismatch, t1 < t0 or negative tolerance".into(),
             });
@@ -172,7 +198,10 @@ impl Integrator for Dopri5 {
         let mut last_rejected = false;
         loop {
             if stats.accepted + stats.rejected >= self.max_steps {
-                return Err(IntegrateError::MaxSteps { t, steps: self.max_steps });
+                return Err(IntegrateError::MaxSteps {
+                    t,
+                    steps: self.max_steps,
+                });
             }
             let remaining = t1 - t;
             // Stretch the last step slightly rather than leave a sliver.
@@ -203,18 +232,21 @@ impl Integrator for Dopri5 {
             }
             rhs_checked(sys, t + C5 * h, st, k5, &mut stats)?;
             for i in 0..n {
-                st[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+                st[i] = y[i]
+                    + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
             }
             let t_new = if last { t1 } else { t + h };
             rhs_checked(sys, t_new, st, k6, &mut stats)?;
             let yn = &mut ws.y_new;
             for i in 0..n {
-                yn[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+                yn[i] = y[i]
+                    + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
             }
             rhs_checked(sys, t_new, yn, k7, &mut stats)?;
             // Error estimate into the stage buffer.
             for i in 0..n {
-                st[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                st[i] = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             }
             let err = self.norm(y, yn, st);
             if !err.is_finite() {
@@ -223,7 +255,8 @@ impl Integrator for Dopri5 {
             let fac11 = err.powf(EXPO1);
             if err <= 1.0 {
                 // PI controller (Lund stabilisation).
-                let fac = (fac11 / ws.fac_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let fac =
+                    (fac11 / ws.fac_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let mut h_new = h / fac;
                 if last_rejected {
                     h_new = h_new.min(h);
@@ -234,13 +267,20 @@ impl Integrator for Dopri5 {
                 t = t_new;
                 stats.accepted += 1;
                 last_rejected = false;
-                if sys.after_step(t, y).map_err(|source| IntegrateError::System { t, source })? {
+                if sys
+                    .after_step(t, y)
+                    .map_err(|source| IntegrateError::System { t, source })?
+                {
                     rhs_checked(sys, t, y, k1, &mut stats)?;
                 }
                 h = h_new.min(self.h_max);
                 if last {
                     // Carry the step the controller wanted, not the clipped one.
-                    ws.h_next = Some(if h_proposed > remaining { h_proposed.max(h) } else { h });
+                    ws.h_next = Some(if h_proposed > remaining {
+                        h_proposed.max(h)
+                    } else {
+                        h
+                    });
                     return Ok(stats);
                 }
             } else {

@@ -6,6 +6,9 @@
 //!   Wanner, Solving ODE I, section II.4 and II.5; PI step control as in their DOPRI5 code).
 //! - [`Rk4`]: classical fixed-step Runge-Kutta of order 4.
 
+// Dense numeric kernels read more clearly with index loops over several arrays at once.
+#![allow(clippy::needless_range_loop)]
+
 mod dopri5;
 mod rk4;
 
@@ -98,8 +101,13 @@ pub(crate) fn rhs_checked<S: OdeSystem + ?Sized>(
     stats: &mut Stats,
 ) -> Result<(), IntegrateError<S::Error>> {
     stats.evaluations += 1;
-    sys.rhs(t, y, dy).map_err(|source| IntegrateError::System { t, source })?;
-    if dy.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(IntegrateError::NonFinite { t }) }
+    sys.rhs(t, y, dy)
+        .map_err(|source| IntegrateError::System { t, source })?;
+    if dy.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(IntegrateError::NonFinite { t })
+    }
 }
 
 #[cfg(test)]

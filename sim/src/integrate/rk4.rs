@@ -1,6 +1,6 @@
 //! Classical fixed-step Runge-Kutta of order 4.
 
-use super::{rhs_checked, IntegrateError, Integrator, OdeSystem, Stats};
+use super::{IntegrateError, Integrator, OdeSystem, Stats, rhs_checked};
 
 /// Fixed step `h` (the last step of an interval is shortened so that `t1` is hit exactly: the
 /// interval is split into `ceil((t1 - t0) / h)` equal steps).
@@ -39,8 +39,10 @@ impl Integrator for Rk4 {
         ws: &mut Rk4Workspace,
     ) -> Result<Stats, IntegrateError<S::Error>> {
         let n = y.len();
-        if ws.k1.len() != n || sys.dim() != n || !(self.h > 0.0) {
-            return Err(IntegrateError::InvalidInput { what: "rk4: dimension or step size".into() });
+        if ws.k1.len() != n || sys.dim() != n || self.h.is_nan() || self.h <= 0.0 {
+            return Err(IntegrateError::InvalidInput {
+                what: "rk4: dimension or step size".into(),
+            });
         }
         let mut stats = Stats::default();
         let span = t1 - t0;
@@ -68,7 +70,8 @@ impl Integrator for Rk4 {
                 y[i] += h / 6.0 * (ws.k1[i] + 2.0 * ws.k2[i] + 2.0 * ws.k3[i] + ws.k4[i]);
             }
             let tn = if s + 1 == steps { t1 } else { t + h };
-            sys.after_step(tn, y).map_err(|source| IntegrateError::System { t: tn, source })?;
+            sys.after_step(tn, y)
+                .map_err(|source| IntegrateError::System { t: tn, source })?;
             stats.accepted += 1;
         }
         Ok(stats)

@@ -59,9 +59,13 @@ fn dopri5_harmonic_oscillator_to_1e9() {
     // Many output points: the carried step size keeps successive calls cheap.
     for i in 1..=100 {
         let t1 = 0.1 * i as f64;
-        solver.integrate(&mut Oscillator, t, t1, &mut y, &mut ws).unwrap();
+        solver
+            .integrate(&mut Oscillator, t, t1, &mut y, &mut ws)
+            .unwrap();
         t = t1;
-        worst = worst.max((y[0] - t.cos()).abs()).max((y[1] + t.sin()).abs());
+        worst = worst
+            .max((y[0] - t.cos()).abs())
+            .max((y[1] + t.sin()).abs());
     }
     assert_eq!(t, 10.0);
     assert!(worst < 1e-9, "max error {worst:e}");
@@ -79,7 +83,15 @@ fn dopri5_kepler_orbit_energy_and_period() {
     let period = 2.0 * std::f64::consts::PI;
     let mut worst: f64 = 0.0;
     for k in 0..3 {
-        let stats = solver.integrate(&mut Kepler, k as f64 * period, (k + 1) as f64 * period, &mut y, &mut ws).unwrap();
+        let stats = solver
+            .integrate(
+                &mut Kepler,
+                k as f64 * period,
+                (k + 1) as f64 * period,
+                &mut y,
+                &mut ws,
+            )
+            .unwrap();
         assert!(stats.accepted > 100);
         worst = worst.max(((kepler_energy(&y) - e0) / e0).abs());
     }
@@ -91,20 +103,36 @@ fn dopri5_kepler_orbit_energy_and_period() {
 
 #[test]
 fn dopri5_reports_blow_up_with_time() {
-    let solver = Dopri5 { max_steps: 10_000, h_min: 1e-10, ..Dopri5::with_tolerances(1e-8, 1e-8) };
+    let solver = Dopri5 {
+        max_steps: 10_000,
+        h_min: 1e-10,
+        ..Dopri5::with_tolerances(1e-8, 1e-8)
+    };
     let mut ws = solver.workspace(1);
     let mut y = [1.0];
-    let err = solver.integrate(&mut BlowUp, 0.0, 2.0, &mut y, &mut ws).unwrap_err();
+    let err = solver
+        .integrate(&mut BlowUp, 0.0, 2.0, &mut y, &mut ws)
+        .unwrap_err();
     let t = match err {
-        IntegrateError::StepTooSmall { t, .. } | IntegrateError::MaxSteps { t, .. } | IntegrateError::NonFinite { t } => t,
+        IntegrateError::StepTooSmall { t, .. }
+        | IntegrateError::MaxSteps { t, .. }
+        | IntegrateError::NonFinite { t } => t,
         e => panic!("unexpected {e}"),
     };
     assert!((t - 1.0).abs() < 1e-3, "failure at t = {t}");
-    let limited = Dopri5 { max_steps: 5, ..Dopri5::with_tolerances(1e-10, 1e-10) };
+    let limited = Dopri5 {
+        max_steps: 5,
+        ..Dopri5::with_tolerances(1e-10, 1e-10)
+    };
     let mut ws = limited.workspace(2);
     let mut y = [1.0, 0.0];
-    let err = limited.integrate(&mut Oscillator, 0.0, 10.0, &mut y, &mut ws).unwrap_err();
-    assert!(matches!(err, IntegrateError::MaxSteps { steps: 5, t } if t > 0.0 && t < 10.0), "{err}");
+    let err = limited
+        .integrate(&mut Oscillator, 0.0, 10.0, &mut y, &mut ws)
+        .unwrap_err();
+    assert!(
+        matches!(err, IntegrateError::MaxSteps { steps: 5, t } if t > 0.0 && t < 10.0),
+        "{err}"
+    );
 }
 
 #[test]
@@ -113,7 +141,9 @@ fn rk4_is_fourth_order() {
         let mut y = [1.0, 0.0];
         let solver = Rk4 { h };
         let mut ws = solver.workspace(2);
-        solver.integrate(&mut Oscillator, 0.0, 5.0, &mut y, &mut ws).unwrap();
+        solver
+            .integrate(&mut Oscillator, 0.0, 5.0, &mut y, &mut ws)
+            .unwrap();
         (y[0] - 5.0f64.cos()).abs()
     };
     let (e1, e2) = (err_at(0.05), err_at(0.025));
