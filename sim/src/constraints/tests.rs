@@ -324,7 +324,10 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
     assert!(worst_phi < 1e-10, "position residual {worst_phi:e}");
     assert!(worst_rate < 1e-10, "velocity residual {worst_rate:e}");
     assert!(worst_e < 1e-8, "relative energy drift {worst_e:e}");
-    eprintln!("four-bar: {stats:?}, {evaluations} evaluations, energy drift {worst_e:e}");
+    eprintln!(
+        "four-bar: {stats:?}, {evaluations} evaluations, {:.1} revolutions, energy drift {worst_e:e}, residuals {worst_phi:e} {worst_rate:e}",
+        crank_turn / std::f64::consts::TAU
+    );
 }
 
 #[test]
