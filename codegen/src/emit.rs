@@ -90,6 +90,19 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
     let both_body = function("mass_matrix_and_bias", both_out, both_targets, quote! { #m_pre #b_pre });
     let forces_body = function("forces", eq.forces.clone(), vec_targets("q_forces", nq), f_pre);
     let sensors_body = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
+    let m_constraints = eq.constraints.phi.len();
+    let constraint_items = if m_constraints == 0 {
+        quote! {}
+    } else {
+        let targets = constraint_targets(m_constraints, nq);
+        let c_pre = quote! { out.phi.fill(0.0); out.phi_q.fill(0.0); out.phi_t.fill(0.0); out.gamma.fill(0.0); };
+        let body = function("constraints", eq.constraint_outputs(), targets, c_pre);
+        let m_lit = index(m_constraints);
+        quote! {
+            fn constraint_count(&self) -> usize { #m_lit }
+            fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) { #body }
+        }
+    };
 
     let name = &model.name;
     let (ncoord, nd, np, ns) = (index(nq), index(info.driven.len()), index(info.parameters.len()), index(info.sensors.len()));
@@ -100,7 +113,8 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
     let bodies = index(info.bodies);
     let doc = format!("Equations of motion of the `{name}` model, generated from `{source}`.");
     let items = quote! {
-        use model_api::{Dynamics, GeneratedModel, Inputs, ModelInfo, SensorKinematics};
+        #[allow(unused_imports)]
+        use model_api::{ConstraintEval, Dynamics, GeneratedModel, Inputs, ModelInfo, SensorKinematics};
 
         const NQ: usize = #ncoord;
 
@@ -137,6 +151,7 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
             fn mass_matrix_and_bias(&self, x: &Inputs, m: &mut [f64], bias: &mut [f64]) { #both_body }
             fn forces(&self, x: &Inputs, q_forces: &mut [f64]) { #forces_body }
             fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_body }
+            #constraint_items
         }
     };
     let file: syn::File = syn::parse2(items).expect("the emitter produced invalid Rust");
@@ -167,6 +182,18 @@ fn count_lines(code: &str, name: &str) -> usize {
         }
     }
     lines
+}
+
+/// `out.phi[i]`, then `out.phi_q[..]` (m x nq), `out.phi_t[i]`, `out.gamma[i]`.
+fn constraint_targets(m: usize, nq: usize) -> Vec<Vec<TokenStream>> {
+    let field = |name: &str, n: usize| {
+        let f = format_ident!("{}", name);
+        (0..n).map(move |i| {
+            let i = index(i);
+            vec![quote!(out.#f[#i])]
+        })
+    };
+    field("phi", m).chain(field("phi_q", m * nq)).chain(field("phi_t", m)).chain(field("gamma", m)).collect()
 }
 
 fn sensor_target(s: usize, r: usize) -> TokenStream {

@@ -1,6 +1,6 @@
 //! The symbolic equations of a model: the formalism run over `Sym`, giving one expression
 //! graph and, per generated function, the list of its outputs.
-use crate::formalism::{dynamics, forces, sensors, JointValues, Mechanism};
+use crate::formalism::{constraints, dynamics, forces, sensors, JointValues, Mechanism};
 use crate::symbolic::{Graph, Input, Sym};
 use model_spec::Model;
 
@@ -15,11 +15,13 @@ pub struct Equations {
     pub forces: Vec<Sym>,
     /// Per sensor, in the layout of `formalism::sensors`.
     pub sensors: Vec<Vec<Sym>>,
+    /// Loop-closure constraints: Phi, Phi_q (m x nq), Phi_t, gamma.
+    pub constraints: constraints::ConstraintOutputs<Sym>,
 }
 
 impl Equations {
     pub fn build(model: &Model) -> Equations {
-        let (graph, (nq, mass_lower, bias, forces, sensors)) = Graph::build(|| {
+        let (graph, (nq, mass_lower, bias, forces, sensors, constraints)) = Graph::build(|| {
             let mech = Mechanism::<Sym>::new(model, |k| Sym::input(Input::Param(k as u16)));
             let (nq, nd) = (mech.nq, mech.nd);
             let slot = |free: fn(u16) -> Input, driven: fn(u16) -> Input| -> Vec<Sym> {
@@ -36,9 +38,16 @@ impl Equations {
             let bias = dynamics::inverse_dynamics(&mech, x);
             let forces = forces::generalized_forces(model, &mech, x);
             let sensors = sensors::sensor_outputs(model, &mech, x);
-            (nq, mass_lower, bias, forces, sensors)
+            let constraints = constraints::loop_constraints(model, &mech, x);
+            (nq, mass_lower, bias, forces, sensors, constraints)
         });
-        Equations { graph, nq, mass_lower, bias, forces, sensors }
+        Equations { graph, nq, mass_lower, bias, forces, sensors, constraints }
+    }
+
+    /// Phi, Phi_q, Phi_t, gamma concatenated (the layout of the `constraints` function).
+    pub fn constraint_outputs(&self) -> Vec<Sym> {
+        let c = &self.constraints;
+        c.phi.iter().chain(&c.phi_q).chain(&c.phi_t).chain(&c.gamma).copied().collect()
     }
 
     pub fn sensor_outputs(&self) -> Vec<Sym> {

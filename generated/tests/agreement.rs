@@ -53,7 +53,18 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
     let sensors = s.iter().flat_map(|k| {
         k.position.iter().chain(&k.rotation).chain(&k.velocity).chain(&k.angular_velocity).chain(&k.acceleration_bias).chain(&k.jacobian).copied().collect::<Vec<_>>()
     });
-    vec![("M", m), ("bias", b), ("M (with bias)", m2), ("bias (with M)", b2), ("forces", f), ("sensors", sensors.collect())]
+    let mut c = model_api::ConstraintEval::new(model.constraint_count(), nq);
+    model.constraints(x, &mut c);
+    let constraints = c.phi.iter().chain(&c.phi_q).chain(&c.phi_t).chain(&c.gamma).copied().collect();
+    vec![
+        ("M", m),
+        ("bias", b),
+        ("M (with bias)", m2),
+        ("bias (with M)", b2),
+        ("forces", f),
+        ("sensors", sensors.collect()),
+        ("constraints", constraints),
+    ]
 }
 
 fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {

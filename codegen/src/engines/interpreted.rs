@@ -4,7 +4,7 @@ use crate::equations::Equations;
 use crate::formalism::sensors;
 use crate::info::model_info;
 use crate::symbolic::{Evaluator, Input, InputValues};
-use model_api::{Dynamics, Inputs, ModelInfo, SensorKinematics};
+use model_api::{ConstraintEval, Dynamics, Inputs, ModelInfo, SensorKinematics};
 use model_spec::Model;
 use std::cell::RefCell;
 
@@ -16,6 +16,8 @@ pub struct InterpretedModel {
     forces: Evaluator,
     sensors: Evaluator,
     sensor_len: usize,
+    constraints: Evaluator,
+    constraint_count: usize,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
@@ -48,6 +50,8 @@ impl InterpretedModel {
             forces: Evaluator::new(g, &eq.forces),
             sensors: Evaluator::new(g, &eq.sensor_outputs()),
             sensor_len: sensors::SENSOR_HEADER + 6 * eq.nq,
+            constraints: Evaluator::new(g, &eq.constraint_outputs()),
+            constraint_count: eq.constraints.phi.len(),
             scratch: RefCell::new((Vec::new(), Vec::new())),
         }
     }
@@ -87,5 +91,20 @@ impl Dynamics for InterpretedModel {
         for (chunk, o) in flat.chunks(self.sensor_len).zip(out.iter_mut()) {
             sensors::unpack(chunk, o);
         }
+    }
+    fn constraint_count(&self) -> usize {
+        self.constraint_count
+    }
+    fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) {
+        let (m, n) = (self.constraint_count, self.nq);
+        let mut flat = vec![0.0; m * (n + 3)];
+        self.run(&self.constraints, x, &mut flat);
+        let (phi, rest) = flat.split_at(m);
+        let (phi_q, rest) = rest.split_at(m * n);
+        let (phi_t, gamma) = rest.split_at(m);
+        out.phi.copy_from_slice(phi);
+        out.phi_q.copy_from_slice(phi_q);
+        out.phi_t.copy_from_slice(phi_t);
+        out.gamma.copy_from_slice(gamma);
     }
 }

@@ -2,9 +2,9 @@
 //! interpreting the spec model at run time. The reference for tests and the baseline for
 //! benchmarks; the generated code must agree with it.
 use super::slot_arrays;
-use crate::formalism::{dynamics, forces, sensors, JointValues, Mechanism};
+use crate::formalism::{constraints, dynamics, forces, sensors, JointValues, Mechanism};
 use crate::info::model_info;
-use model_api::{Dynamics, Inputs, ModelInfo, SensorKinematics};
+use model_api::{ConstraintEval, Dynamics, Inputs, ModelInfo, SensorKinematics};
 use model_spec::Model;
 use std::sync::Mutex;
 
@@ -57,6 +57,18 @@ impl Dynamics for NumericModel {
         for (f, o) in flat.iter().zip(out.iter_mut()) {
             sensors::unpack(f, o);
         }
+    }
+    fn constraint_count(&self) -> usize {
+        self.model.constraint_equations()
+    }
+    fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) {
+        let [q, qd, qdd] = slot_arrays(x);
+        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
+        let c = self.with_mechanism(x.params, |mech| constraints::loop_constraints(&self.model, mech, jv));
+        out.phi.copy_from_slice(&c.phi);
+        out.phi_q.copy_from_slice(&c.phi_q);
+        out.phi_t.copy_from_slice(&c.phi_t);
+        out.gamma.copy_from_slice(&c.gamma);
     }
 }
 
