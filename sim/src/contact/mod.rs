@@ -1,1 +1,103 @@
-//! (to be written)
+//! Wheel-rail contact (physics.md section 3): the Hertz ellipse, Kalker's coefficients, the
+//! tangential force laws (linear, saturated, Shen-Hedrick-Elkins, FASTSIM), flange and groove
+//! contact, and the kinematics that turn a wheel's pose and twist into creepages and forces in
+//! the ground frame.
+//!
+//! Model data (materials, wheel geometry, flange parameters, tables) is immutable and lives in
+//! [`WheelRailModel`]; one evaluation ([`evaluate_wheel`]) returns a [`WheelContact`] by value and
+//! allocates nothing. See `docs/contact.md` for the models, choices and defaults.
+
+pub mod creep;
+pub mod fastsim;
+pub mod hertz;
+pub mod kalker;
+
+pub use creep::{ContactPatch, CreepForces, CreepModel, Creepage, SaturatedForces};
+pub use fastsim::{FastsimSettings, TractionBound};
+pub use hertz::{ContactEllipse, HertzMethod, RelativeCurvature};
+pub use kalker::{KalkerCoefficients, kalker_coefficients};
+
+use std::fmt;
+
+/// Steel (physics.md 5.3): Young's modulus (Pa).
+pub const STEEL_YOUNG_MODULUS: f64 = 2.1e11;
+/// Steel (physics.md 5.3): Poisson's ratio.
+pub const STEEL_POISSON_RATIO: f64 = 0.3;
+/// Tread friction coefficient f, dry rail (physics.md 5.3; reference/typical_parameters.csv).
+pub const TREAD_FRICTION: f64 = 0.3;
+
+/// Elastic constants of a body (isotropic, linear).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// E (Pa).
+    pub young_modulus: f64,
+    /// nu.
+    pub poisson_ratio: f64,
+}
+
+impl Material {
+    pub fn new(young_modulus: f64, poisson_ratio: f64) -> Result<Self, ContactError> {
+        if !(young_modulus.is_finite() && young_modulus > 0.0) {
+            return Err(ContactError::InvalidInput(format!("Young's modulus must be positive, got {young_modulus} Pa")));
+        }
+        if !(poisson_ratio.is_finite() && (0.0..0.5).contains(&poisson_ratio)) {
+            return Err(ContactError::InvalidInput(format!("Poisson's ratio must lie in [0, 0.5), got {poisson_ratio}")));
+        }
+        Ok(Material { young_modulus, poisson_ratio })
+    }
+
+    /// Steel with the project's defaults (physics.md 5.3: E = 2.1e11 Pa, nu = 0.3).
+    pub fn steel() -> Self {
+        Material { young_modulus: STEEL_YOUNG_MODULUS, poisson_ratio: STEEL_POISSON_RATIO }
+    }
+
+    /// G = E / (2 (1 + nu)); for the defaults 8.08e10 Pa (physics.md 5.3 rounds to 8.1e10). It is
+    /// computed, not a separate constant, so E, nu and G cannot disagree.
+    pub fn shear_modulus(&self) -> f64 {
+        self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
+    }
+
+    /// (1 - nu^2) / E, this body's share of 1/E* in Hertz's formulas.
+    pub fn compliance(&self) -> f64 {
+        (1.0 - self.poisson_ratio * self.poisson_ratio) / self.young_modulus
+    }
+}
+
+/// Why a contact evaluation failed. Never a panic: bad numbers come back as values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ContactError {
+    /// An input outside its physical range (negative load, zero radius, NaN).
+    InvalidInput(String),
+    /// A tabulated quantity requested outside its table (Kalker's a/b or nu, Hertz's theta).
+    OutOfTable(String),
+}
+
+impl fmt::Display for ContactError {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            ContactError::InvalidInput(m) => write!(f, "invalid contact input: {m}"),
+            ContactError::OutOfTable(m) => write!(f, "outside the table: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for ContactError {}
+
+#[cfg(test)]
+mod tests {
+    /// The embedded copies must equal the shared reference when it is present (CI has it beside
+    /// the repository; a developer's machine has it at the same relative place).
+    #[test]
+    fn embedded_tables_match_shared_reference() {
+        let shared = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/");
+        for (name, embedded) in [
+            ("kalker_coefficients.csv", include_str!("data/kalker_coefficients.csv")),
+            ("hertz_coefficients.csv", include_str!("data/hertz_coefficients.csv")),
+        ] {
+            match std::fs::read_to_string(format!("{shared}{name}")) {
+                Ok(reference) => assert_eq!(reference, embedded, "{name} differs from shared/reference"),
+                Err(_) => eprintln!("shared/reference/{name} not found; comparison skipped"),
+            }
+        }
+    }
+}
