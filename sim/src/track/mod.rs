@@ -1,1 +1,602 @@
-//! (to be written)
+//! Track geometry: a centre line made of straight, transition (clothoid) and circular segments,
+//! with gauge, rail profile and cant.
+//!
+//! Frame: x forward, y left, z up (ground); heading measured from x towards y; curvature positive
+//! for a left-hand curve. The centre line lies in the plane z = 0; the rails' crowns lie at
+//! `±(gauge/2 + gauge face to crown)` from it, in the track plane (tilted by the cant about the
+//! centre line; the cant is 0 in the study).
+//!
+//! Positions in a clothoid are integrated with 8-point Gauss-Legendre quadrature per panel, the
+//! panels short enough (at most 0.1 rad of heading change) that the error is at rounding level.
+//! Beyond the ends the track continues as its first or last segment does (a straight before the
+//! start, the last segment's curvature after the end), so callers near the ends need no special
+//! case.
+
+use nalgebra::{Vector2, Vector3};
+
+/// Standard gauge (m), physics.md 5.1.
+pub const STANDARD_GAUGE: f64 = 1.435;
+/// Rail head transverse radius (m), physics.md 5.2.
+pub const STUDY_RAIL_HEAD_RADIUS: f64 = 0.2;
+/// Lateral distance from the rail's gauge face (where the gauge is measured) to the crown of its
+/// head (m). Chosen so that the crowns lie 1.500 m apart, the contact base `2 b0 = 1.5 m`
+/// commonly used for standard-gauge wheelset models; the study does not give it.
+pub const GAUGE_FACE_TO_CROWN: f64 = 0.0325;
+/// The study's straight before the transition (m), physics.md 5.3.
+pub const STUDY_STRAIGHT_LENGTH: f64 = 7.0;
+/// The study's transition (m): about 1 s at 7 m/s (physics.md 5.2).
+pub const STUDY_TRANSITION_LENGTH: f64 = 7.0;
+/// The study's curve radius (m), left-hand.
+pub const STUDY_CURVE_RADIUS: f64 = 50.0;
+/// Length of the study's circular arc (m): at least 8 s at 7 m/s (56 m) from the start, plus the
+/// coach's length and margin: 100 m (16 s of running in the arc alone).
+pub const STUDY_ARC_LENGTH: f64 = 100.0;
+
+/// The cross-section of a rail head: a circle of radius `head_radius` whose top is the crown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RailProfile {
+    /// Transverse radius of the head (m).
+    pub head_radius: f64,
+    /// Lateral distance from the gauge face to the crown (m).
+    pub gauge_face_to_crown: f64,
+}
+
+impl RailProfile {
+    /// The study's rail head (physics.md 5.2).
+    pub fn study() -> Self {
+        RailProfile { head_radius: STUDY_RAIL_HEAD_RADIUS, gauge_face_to_crown: GAUGE_FACE_TO_CROWN }
+    }
+}
+
+/// Left or right, looking in the direction of increasing arc length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    /// +1 on the left, -1 on the right (the sign of the lateral offset y).
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+}
+
+/// The kind of a segment; curvatures positive to the left.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SegmentKind {
+    Straight,
+    /// Curvature linear in arc length from `start_curvature` to `end_curvature` (1/m).
+    Transition { start_curvature: f64, end_curvature: f64 },
+    /// Constant curvature (1/m): `1/radius` to the left, `-1/radius` to the right.
+    Arc { curvature: f64 },
+}
+
+/// One segment of the centre line, with its start pose (filled in by the builder).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub kind: SegmentKind,
+    pub length: f64,
+    /// Arc length at the segment's start.
+    pub start_s: f64,
+    pub start_position: Vector2<f64>,
+    pub start_heading: f64,
+}
+
+impl Segment {
+    fn curvature_at(&self, sigma: f64) -> f64 {
+        match self.kind {
+            SegmentKind::Straight => 0.0,
+            SegmentKind::Arc { curvature } => curvature,
+            SegmentKind::Transition { start_curvature, end_curvature } => {
+                start_curvature + (end_curvature - start_curvature) * sigma / self.length
+            }
+        }
+    }
+
+    fn heading_at(&self, sigma: f64) -> f64 {
+        match self.kind {
+            SegmentKind::Straight => self.start_heading,
+            SegmentKind::Arc { curvature } => self.start_heading + curvature * sigma,
+            SegmentKind::Transition { start_curvature, end_curvature } => {
+                self.start_heading
+                    + start_curvature * sigma
+                    + 0.5 * (end_curvature - start_curvature) * sigma * sigma / self.length
+            }
+        }
+    }
+
+    /// Position at `sigma` from the segment's start (sigma may lie outside [0, length]).
+    fn position_at(&self, sigma: f64) -> Vector2<f64> {
+        let theta0 = self.start_heading;
+        match self.kind {
+            SegmentKind::Straight => self.start_position + sigma * Vector2::new(theta0.cos(), theta0.sin()),
+            SegmentKind::Arc { curvature } if curvature.abs() < 1e-12 => {
+                self.start_position + sigma * Vector2::new(theta0.cos(), theta0.sin())
+            }
+            SegmentKind::Arc { curvature } => {
+                let theta = theta0 + curvature * sigma;
+                self.start_position
+                    + Vector2::new(theta.sin() - theta0.sin(), theta0.cos() - theta.cos()) / curvature
+            }
+            SegmentKind::Transition { .. } => self.start_position + self.integrate_tangent(sigma),
+        }
+    }
+
+    /// Integral of (cos theta, sin theta) from 0 to sigma, Gauss-Legendre per panel.
+    fn integrate_tangent(&self, sigma: f64) -> Vector2<f64> {
+        // Heading change rate bound over [0, sigma] sets the panel count (<= 0.1 rad per panel).
+        let max_curvature = self.curvature_at(0.0).abs().max(self.curvature_at(sigma).abs());
+        let panels = ((max_curvature * sigma.abs() / 0.1).ceil() as usize).clamp(1, 10_000);
+        let h = sigma / panels as f64;
+        let mut sum = Vector2::zeros();
+        for p in 0..panels {
+            let centre = (p as f64 + 0.5) * h;
+            for (node, weight) in GAUSS_LEGENDRE_8 {
+                let theta = self.heading_at(centre + 0.5 * h * node);
+                sum += weight * 0.5 * h * Vector2::new(theta.cos(), theta.sin());
+            }
+        }
+        sum
+    }
+}
+
+/// How far past the track's end a point may project (m): the last segment is continued this far
+/// (a continued arc would otherwise close into a phantom circle that passes near the start).
+pub const PROJECTION_END_EXTENSION: f64 = 20.0;
+
+/// 8-point Gauss-Legendre nodes and weights on [-1, 1].
+const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
+    (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (-0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+    (-0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
+    (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+];
+
+/// The track's frame at an arc length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackFrame {
+    pub s: f64,
+    /// Centre-line point (m), ground frame.
+    pub position: Vector3<f64>,
+    /// Unit tangent (direction of increasing s).
+    pub tangent: Vector3<f64>,
+    /// Unit lateral vector, to the left, in the (canted) track plane.
+    pub lateral: Vector3<f64>,
+    /// Unit track-plane normal (up, tilted by the cant).
+    pub up: Vector3<f64>,
+    pub heading: f64,
+    /// 1/m, positive to the left.
+    pub curvature: f64,
+}
+
+/// Where a point lies relative to the track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackCoordinates {
+    /// Arc length of the foot of the perpendicular.
+    pub s: f64,
+    /// Offset along the track's lateral vector (m, positive left).
+    pub lateral: f64,
+    /// Offset along the track's up vector (m).
+    pub vertical: f64,
+}
+
+/// A track: centre line, gauge, rail profile, cant. Immutable once built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    segments: Vec<Segment>,
+    /// Gauge between the gauge faces (m).
+    pub gauge: f64,
+    pub rail_profile: RailProfile,
+    /// Cant angle (rad), positive raising the right rail (the outer rail of a left curve). The
+    /// study's track has none.
+    pub cant: f64,
+}
+
+/// Builds a [`Track`] from the start pose, segment by segment.
+#[derive(Debug, Clone)]
+pub struct TrackBuilder {
+    track: Track,
+    end_position: Vector2<f64>,
+    end_heading: f64,
+    end_curvature: f64,
+}
+
+impl TrackBuilder {
+    fn push(mut self, kind: SegmentKind, length: f64) -> Self {
+        assert!(length.is_finite() && length > 0.0, "segment length must be positive");
+        let start_s = self.track.length();
+        let segment = Segment {
+            kind,
+            length,
+            start_s,
+            start_position: self.end_position,
+            start_heading: self.end_heading,
+        };
+        self.end_position = segment.position_at(length);
+        self.end_heading = segment.heading_at(length);
+        self.end_curvature = segment.curvature_at(length);
+        self.track.segments.push(segment);
+        self
+    }
+
+    pub fn straight(self, length: f64) -> Self {
+        self.push(SegmentKind::Straight, length)
+    }
+
+    /// A clothoid from the current end curvature to `radius` on `side` (`radius = INFINITY` for
+    /// a transition back to straight).
+    pub fn transition(self, length: f64, radius: f64, side: Side) -> Self {
+        let start_curvature = self.end_curvature;
+        let end_curvature = side.sign() / radius;
+        self.push(SegmentKind::Transition { start_curvature, end_curvature }, length)
+    }
+
+    pub fn arc(self, length: f64, radius: f64, side: Side) -> Self {
+        self.push(SegmentKind::Arc { curvature: side.sign() / radius }, length)
+    }
+
+    pub fn build(self) -> Track {
+        assert!(!self.track.segments.is_empty(), "a track needs at least one segment");
+        self.track
+    }
+}
+
+impl Track {
+    /// Start a track at the origin heading along x.
+    pub fn builder(gauge: f64, rail_profile: RailProfile) -> TrackBuilder {
+        TrackBuilder {
+            track: Track { segments: Vec::new(), gauge, rail_profile, cant: 0.0 },
+            end_position: Vector2::zeros(),
+            end_heading: 0.0,
+            end_curvature: 0.0,
+        }
+    }
+
+    /// The study's track (physics.md 5.2): 7 m straight, 7 m clothoid to 1/50 m, then a left
+    /// arc of radius 50 m and length [`STUDY_ARC_LENGTH`]; standard gauge, rail head radius
+    /// 0.2 m, no cant.
+    pub fn study() -> Track {
+        Track::builder(STANDARD_GAUGE, RailProfile::study())
+            .straight(STUDY_STRAIGHT_LENGTH)
+            .transition(STUDY_TRANSITION_LENGTH, STUDY_CURVE_RADIUS, Side::Left)
+            .arc(STUDY_ARC_LENGTH, STUDY_CURVE_RADIUS, Side::Left)
+            .build()
+    }
+
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    pub fn length(&self) -> f64 {
+        self.segments.last().map_or(0.0, |s| s.start_s + s.length)
+    }
+
+    /// The segment that holds `s` (the first one before the start, the last after the end).
+    fn segment_at(&self, s: f64) -> &Segment {
+        let index = self.segments.partition_point(|seg| seg.start_s + seg.length <= s);
+        &self.segments[index.min(self.segments.len() - 1)]
+    }
+
+    /// A segment evaluated beyond the track's start continues as a straight.
+    fn local(&self, s: f64) -> (Segment, f64) {
+        let first = &self.segments[0];
+        if s < 0.0 {
+            let straight = Segment { kind: SegmentKind::Straight, ..*first };
+            return (straight, s);
+        }
+        let seg = self.segment_at(s);
+        let sigma = s - seg.start_s;
+        if sigma > seg.length {
+            if let SegmentKind::Transition { end_curvature, .. } = seg.kind {
+                // Past the end of a final transition: continue at its end curvature.
+                let end = Segment {
+                    kind: SegmentKind::Arc { curvature: end_curvature },
+                    length: f64::INFINITY,
+                    start_s: seg.start_s + seg.length,
+                    start_position: seg.position_at(seg.length),
+                    start_heading: seg.heading_at(seg.length),
+                };
+                return (end, sigma - seg.length);
+            }
+        }
+        (*seg, sigma)
+    }
+
+    pub fn position(&self, s: f64) -> Vector3<f64> {
+        let (seg, sigma) = self.local(s);
+        let p = seg.position_at(sigma);
+        Vector3::new(p.x, p.y, 0.0)
+    }
+
+    pub fn heading(&self, s: f64) -> f64 {
+        let (seg, sigma) = self.local(s);
+        seg.heading_at(sigma)
+    }
+
+    pub fn curvature(&self, s: f64) -> f64 {
+        let (seg, sigma) = self.local(s);
+        seg.curvature_at(sigma)
+    }
+
+    /// Position, heading, curvature and the track's unit vectors at `s`.
+    pub fn frame(&self, s: f64) -> TrackFrame {
+        let (seg, sigma) = self.local(s);
+        let p = seg.position_at(sigma);
+        let heading = seg.heading_at(sigma);
+        let (sin_h, cos_h) = heading.sin_cos();
+        let tangent = Vector3::new(cos_h, sin_h, 0.0);
+        let level_lateral = Vector3::new(-sin_h, cos_h, 0.0);
+        // Cant: rotate lateral and up about the tangent; positive cant raises the right rail.
+        let (sin_c, cos_c) = self.cant.sin_cos();
+        let lateral = cos_c * level_lateral - sin_c * Vector3::z();
+        let up = sin_c * level_lateral + cos_c * Vector3::z();
+        TrackFrame {
+            s,
+            position: Vector3::new(p.x, p.y, 0.0),
+            tangent,
+            lateral,
+            up,
+            heading,
+            curvature: seg.curvature_at(sigma),
+        }
+    }
+
+    /// Lateral offset of a rail's crown from the centre line (m, signed: positive left).
+    pub fn rail_crown_offset(&self, side: Side) -> f64 {
+        side.sign() * (0.5 * self.gauge + self.rail_profile.gauge_face_to_crown)
+    }
+
+    /// The crown (top of the head) of a rail at `s`, ground frame.
+    pub fn rail_crown(&self, s: f64, side: Side) -> Vector3<f64> {
+        let frame = self.frame(s);
+        frame.position + self.rail_crown_offset(side) * frame.lateral
+    }
+
+    /// The centre of a rail's head circle at `s` (one head radius below the crown).
+    pub fn rail_head_centre(&self, s: f64, side: Side) -> Vector3<f64> {
+        let frame = self.frame(s);
+        frame.position + self.rail_crown_offset(side) * frame.lateral - self.rail_profile.head_radius * frame.up
+    }
+
+    /// Projection of a point onto the centre line: the arc length of the foot of the
+    /// perpendicular, and the lateral and vertical offsets in the track frame there.
+    ///
+    /// Each segment is solved on its own (closed form for straights and arcs, safeguarded Newton
+    /// for transitions) and the nearest foot wins, so the result does not depend on a starting
+    /// guess and stays correct in tight curves (the only requirement is that the point lies
+    /// closer to the centre line than the radius of curvature, 50 m in the study).
+    pub fn project(&self, point: &Vector3<f64>) -> TrackCoordinates {
+        let planar = Vector2::new(point.x, point.y);
+        let last = self.segments.len() - 1;
+        let mut best_s = 0.0;
+        let mut best_distance = f64::INFINITY;
+        for (index, seg) in self.segments.iter().enumerate() {
+            // The first and last segments are open towards their outer ends.
+            let lower = if index == 0 { f64::NEG_INFINITY } else { 0.0 };
+            let upper = if index == last { seg.length + PROJECTION_END_EXTENSION } else { seg.length };
+            let (start, sigma) = if index == 0 && seg.length.is_finite() {
+                // Before the start the track is a straight (see `local`): handled by the Newton
+                // or closed form below for sigma >= 0, and here for sigma < 0.
+                let tangent = Vector2::new(seg.start_heading.cos(), seg.start_heading.sin());
+                let before = (planar - seg.start_position).dot(&tangent);
+                if before < 0.0 {
+                    (seg.start_s, before)
+                } else {
+                    (seg.start_s, foot_on_segment(seg, &planar, 0.0, upper))
+                }
+            } else {
+                (seg.start_s, foot_on_segment(seg, &planar, lower, upper))
+            };
+            let s = start + sigma;
+            let distance = (self.position(s).xy() - planar).norm();
+            if distance < best_distance {
+                best_distance = distance;
+                best_s = s;
+            }
+        }
+        let frame = self.frame(best_s);
+        let d = point - frame.position;
+        TrackCoordinates { s: best_s, lateral: d.dot(&frame.lateral), vertical: d.dot(&frame.up) }
+    }
+}
+
+/// Foot of the perpendicular from `point` on one segment, sigma clamped to [lower, upper].
+fn foot_on_segment(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) -> f64 {
+    let upper_newton = if upper.is_finite() { upper } else { lower.max(0.0) + seg.length.min(1e6) };
+    match seg.kind {
+        SegmentKind::Straight => {
+            let tangent = Vector2::new(seg.start_heading.cos(), seg.start_heading.sin());
+            (point - seg.start_position).dot(&tangent).clamp(lower, upper)
+        }
+        SegmentKind::Arc { curvature } if curvature.abs() > 1e-12 => {
+            // Angle of the point about the arc's centre, measured from the start radius.
+            let theta0 = seg.start_heading;
+            let normal = Vector2::new(-theta0.sin(), theta0.cos());
+            let centre = seg.start_position + normal / curvature;
+            let from_centre = point - centre;
+            let start_radius = seg.start_position - centre;
+            let cross = start_radius.x * from_centre.y - start_radius.y * from_centre.x;
+            let angle = cross.atan2(start_radius.dot(&from_centre));
+            // The angle is known up to whole turns: try each turn that can lie on the segment and
+            // keep the nearest foot (arcs longer than half a circle are then handled too).
+            let turn = 2.0 * std::f64::consts::PI / curvature.abs();
+            let base = angle / curvature;
+            let turns = if upper.is_finite() { (upper / turn).ceil() as i32 + 1 } else { 1 };
+            let mut best = (f64::INFINITY, base.clamp(lower, upper));
+            for k in -1..=turns {
+                let sigma = (base + k as f64 * turn).clamp(lower, upper);
+                let distance = (seg.position_at(sigma) - point).norm();
+                if distance < best.0 {
+                    best = (distance, sigma);
+                }
+            }
+            best.1
+        }
+        _ => {
+            // Transition (or a degenerate arc): Newton on f(sigma) = (p - r(sigma)) . t(sigma),
+            // f' = -1 + kappa (p - r) . n, safeguarded by bisection on [lo, hi].
+            let f = |sigma: f64| {
+                let theta = seg.heading_at(sigma);
+                (point - seg.position_at(sigma)).dot(&Vector2::new(theta.cos(), theta.sin()))
+            };
+            let (mut lo, mut hi) = (lower.max(0.0), upper_newton);
+            let (f_lo, f_hi) = (f(lo), f(hi));
+            if f_lo <= 0.0 {
+                return lo;
+            }
+            if f_hi >= 0.0 {
+                return hi;
+            }
+            let mut sigma = (lo + f_lo).clamp(lo, hi);
+            for _ in 0..60 {
+                let value = f(sigma);
+                if value > 0.0 {
+                    lo = sigma;
+                } else {
+                    hi = sigma;
+                }
+                let theta = seg.heading_at(sigma);
+                let offset = point - seg.position_at(sigma);
+                let slope = -1.0 + seg.curvature_at(sigma) * offset.dot(&Vector2::new(-theta.sin(), theta.cos()));
+                let mut next = sigma - value / slope;
+                if !(next > lo && next < hi) || slope >= 0.0 {
+                    next = 0.5 * (lo + hi);
+                }
+                if (next - sigma).abs() < 1e-13 * (1.0 + sigma.abs()) {
+                    return next;
+                }
+                sigma = next;
+            }
+            sigma
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn study_track_layout() {
+        let track = Track::study();
+        assert_eq!(track.segments().len(), 3);
+        assert!((track.length() - 114.0).abs() < 1e-12);
+        // Curvature 0 on the straight, half-way up the transition, 1/50 in the arc.
+        assert_eq!(track.curvature(3.0), 0.0);
+        assert!((track.curvature(10.5) - 0.01).abs() < 1e-15);
+        assert!((track.curvature(50.0) - 0.02).abs() < 1e-15);
+        // Heading at the end of the clothoid: L kappa / 2 = 7 / 100 rad.
+        assert!((track.heading(14.0) - 0.07).abs() < 1e-14);
+        // In the arc: heading grows by s / R.
+        assert!((track.heading(64.0) - (0.07 + 1.0)).abs() < 1e-13);
+    }
+
+    #[test]
+    fn clothoid_position_against_fresnel_series() {
+        // A clothoid from the origin (kappa = sigma / (R L)): x = sum (-1)^n t^(4n+1)/((4n+1)(2n)! ...)
+        // in the form x(sigma) = int cos(sigma^2 / (2 A^2)), A^2 = R L; series in u = sigma^2/(2A^2).
+        let track = Track::study();
+        let a2 = STUDY_CURVE_RADIUS * STUDY_TRANSITION_LENGTH;
+        let sigma = STUDY_TRANSITION_LENGTH;
+        let (mut x, mut y) = (0.0, 0.0);
+        let mut term_factorial = 1.0; // k!
+        for k in 0..20 {
+            if k > 0 {
+                term_factorial *= k as f64;
+            }
+            let power = (sigma * sigma / (2.0 * a2)).powi(k);
+            let value = sigma * power / (term_factorial * (2 * k + 1) as f64);
+            match k % 4 {
+                0 => x += value,
+                1 => y += value,
+                2 => x -= value,
+                _ => y -= value,
+            }
+        }
+        let p = track.position(STUDY_STRAIGHT_LENGTH + sigma);
+        assert!((p.x - (STUDY_STRAIGHT_LENGTH + x)).abs() < 1e-12, "{} vs {}", p.x, STUDY_STRAIGHT_LENGTH + x);
+        assert!((p.y - y).abs() < 1e-12, "{} vs {y}", p.y);
+        // Sanity: y = L^2 / (6 R) to leading order = 0.1633 m.
+        assert!((y - 49.0 / 300.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn continuity_across_joints() {
+        let track = Track::study();
+        for joint in [STUDY_STRAIGHT_LENGTH, STUDY_STRAIGHT_LENGTH + STUDY_TRANSITION_LENGTH] {
+            let eps = 1e-9;
+            let (before, after) = (track.frame(joint - eps), track.frame(joint + eps));
+            assert!((before.position - after.position).norm() < 2.0 * eps + 1e-12);
+            assert!((before.heading - after.heading).abs() < 1e-10);
+            // Curvature of a clothoid track is continuous by construction: the jump is only the
+            // slope times 2 eps.
+            assert!((before.curvature - after.curvature).abs() < 1e-10);
+            // The segment's own end and the next segment's start agree.
+            let segs = track.segments();
+            let i = segs.iter().position(|s| (s.start_s - joint).abs() < 1e-12).unwrap();
+            let end = segs[i - 1].position_at(segs[i - 1].length);
+            assert!((end - segs[i].start_position).norm() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn projection_round_trip() {
+        let track = Track::study();
+        // Through the straight, the clothoid and the 50 m arc, on and off the centre line,
+        // beyond the rails (±0.75 m) and further out.
+        for &s in &[-2.0, 0.0, 3.3, 6.99, 7.0, 9.1, 13.999, 14.0, 20.0, 57.3, 100.0, 113.9] {
+            for &offset in &[-2.0, -0.75, -0.01, 0.0, 0.3, 0.75, 2.5] {
+                let frame = track.frame(s);
+                let point = frame.position + offset * frame.lateral + 0.4 * frame.up;
+                let found = track.project(&point);
+                assert!((found.s - s).abs() < 1e-9, "s {s} offset {offset}: got s {}", found.s);
+                assert!((found.lateral - offset).abs() < 1e-9, "s {s}: lateral {}", found.lateral);
+                assert!((found.vertical - 0.4).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn rails_lie_at_the_gauge() {
+        let track = Track::study();
+        for s in [1.0, 10.0, 60.0] {
+            let (left, right) = (track.rail_crown(s, Side::Left), track.rail_crown(s, Side::Right));
+            let crowns = 0.5 * STANDARD_GAUGE + GAUGE_FACE_TO_CROWN;
+            assert!(((left - right).norm() - 2.0 * crowns).abs() < 1e-12);
+            assert!((track.project(&left).lateral - crowns).abs() < 1e-9);
+            let centre = track.rail_head_centre(s, Side::Right);
+            assert!(((right - centre).norm() - STUDY_RAIL_HEAD_RADIUS).abs() < 1e-12);
+        }
+    }
+}
+
+#[cfg(test)]
+mod proptests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Round trip at random (s, offset, height), including past the ends; the point is
+        /// rebuilt from its track coordinates and the offset is orthogonal to the tangent.
+        #[test]
+        fn projection_rebuilds_the_point(s in -5.0f64..130.0, offset in -3.0f64..3.0, z in -1.0f64..1.0) {
+            let track = Track::study();
+            let start = track.frame(s);
+            let point = start.position + offset * start.lateral + z * start.up;
+            let c = track.project(&point);
+            prop_assert!((c.s - s).abs() < 1e-8 && (c.lateral - offset).abs() < 1e-8);
+            let frame = track.frame(c.s);
+            let rebuilt = frame.position + c.lateral * frame.lateral + c.vertical * frame.up;
+            prop_assert!((rebuilt - point).norm() < 1e-9);
+            prop_assert!((point - frame.position).dot(&frame.tangent).abs() < 1e-9);
+        }
+    }
+}
