@@ -9,13 +9,22 @@
 
 pub mod creep;
 pub mod fastsim;
+pub mod flange;
 pub mod hertz;
 pub mod kalker;
+pub mod kinematics;
+mod wheel;
 
 pub use creep::{ContactPatch, CreepForces, CreepModel, Creepage, SaturatedForces};
 pub use fastsim::{FastsimSettings, TractionBound};
+pub use flange::{FlangeContact, FlangeFace, FlangeParameters, GrooveParameters};
 pub use hertz::{ContactEllipse, HertzMethod, RelativeCurvature};
 pub use kalker::{KalkerCoefficients, kalker_coefficients};
+pub use kinematics::{ContactFrame, TreadKinematics, WheelState};
+pub use wheel::{
+    ForceAtPoint, TreadContact, WheelContact, WheelGeometry, WheelRailModel, WheelSide, evaluate_wheel,
+    tread_forces, tread_patch,
+};
 
 use std::fmt;
 

@@ -1,0 +1,336 @@
+//! Flange contact (gauge face of the rail head) and groove contact (check face of a grooved
+//! rail, on the flange's back), physics.md 3.3. See `docs/contact.md` and `docs/flange_contact.svg`.
+//!
+//! Geometry (hypothesis 1 of the study): the contact point lies on a fixed circle of the flange,
+//! at lateral offset `w` from the running circle (towards the flange) and radius `r0 + h`. The
+//! flange is a cone of slope delta (the outward normal of the gauge-side face is
+//! `cos(delta) r_hat - sin(delta) f_hat`, `f_hat` the axle direction towards the flange, `r_hat`
+//! the radial direction). The rail's gauge corner is a line along the track; the surfaces touch
+//! where the cone's normal is perpendicular to the rail, which fixes the angle alpha of the contact
+//! point on the circle (from the lowest point, positive forwards):
+//!
+//! ```text
+//! (e_fwd . t) sin(alpha) + (e_down . t) cos(alpha) = tan(delta) (f_hat . t)
+//! ```
+//!
+//! so that for a level wheel at angle of attack psi, `sin(alpha) = tan(delta) tan(psi)`: the
+//! point leads the axle by `(r0 + h) tan(delta) tan(psi)` (Wickens' classical lead). The back of
+//! the flange (groove contact) has the mirrored cone (slope `back_angle`) and the mirrored lead.
+//!
+//! Hypothesis 2: contact exists only beyond a clearance. The gauge face lies at `w - clearance`
+//! from the rail's crown, so a centred wheel has exactly the clearance; the gap is the lateral
+//! distance (in the track frame) from the contact point to that face.
+//!
+//! Normal force (Garg and Dukkipati 1984): the rail moves laterally, held by a spring k_r and a
+//! dash-pot c_r: `F_n = max(0, k_r p + c_r p' min(1, p / p_ramp))` for penetration p > 0, else 0.
+//! The ramp keeps the force continuous at first touch (a bare dash-pot would jump to c_r p' there)
+//! and the max keeps it from pulling (no adhesion). The force on the wheel is
+//! `-F_n n_outward`, inclined by the flange angle.
+//!
+//! Tangential force: fully developed friction `mu F_n` against the sliding velocity `v_t` of the
+//! wheel's material point over the (fixed) rail, in the tangent plane, regularised as
+//! `-mu F_n v_t / sqrt(|v_t|^2 + v_eps^2)` ([`FlangeParameters::sliding_regularisation_speed`]):
+//! 99.5 % of mu F_n at |v_t| = 10 v_eps, smooth and zero at rest. The rail's own lateral deflection
+//! rate is not added to the sliding velocity (it lies almost along the flange normal).
+
+use super::kinematics::WheelState;
+use crate::track::{GAUGE_FACE_TO_CROWN, Side, Track};
+use nalgebra::Vector3;
+
+/// Flange slope delta (rad), physics.md 5.2 (77.5 deg).
+pub const FLANGE_ANGLE: f64 = 1.3526;
+/// Flange-to-gauge-face play on each side (m), physics.md 5.2.
+pub const FLANGE_CLEARANCE: f64 = 0.0035;
+/// Flange friction coefficient mu, physics.md 5.3.
+pub const FLANGE_FRICTION: f64 = 0.3;
+/// Lateral rail stiffness k_r (N/m). Garg and Dukkipati's typical value was not available to the
+/// project (reference/typical_parameters.csv: NOT FOUND); 1.5e7 N/m is a value of the order used
+/// for the lateral (flange) rail stiffness in wheelset flange-contact models (1e7 to 2e7 N/m).
+/// A named, changeable parameter; revise when the book's value is read.
+pub const RAIL_LATERAL_STIFFNESS: f64 = 1.5e7;
+/// Lateral rail damping c_r (N s/m). Not found either (typical_parameters.csv); 1.0e5 N s/m gives
+/// the massless rail a time constant c_r / k_r of 6.7 ms, short against the curving transients.
+pub const RAIL_LATERAL_DAMPING: f64 = 1.0e5;
+/// Penetration over which the dash-pot is ramped in (m): 0.1 mm, 1.5 kN of spring force.
+pub const DAMPING_RAMP_DEPTH: f64 = 1.0e-4;
+/// Sliding-speed regularisation v_eps of the flange friction (m/s). Flange sliding speeds in the
+/// study's curve are of order 0.1 m/s (V h / r0 plus the lateral rate), so 1 cm/s keeps the
+/// friction fully developed there while staying smooth through zero.
+pub const FLANGE_SLIDING_REGULARISATION: f64 = 0.01;
+/// Depth of the flange contact below the rail crown, h (m): the rail head's gauge corner region;
+/// an assumed typical value (not in the study).
+pub const FLANGE_CONTACT_DEPTH: f64 = 0.010;
+/// Groove clearance on the flange's inner (back) side (m). The study leaves it open; the groove
+/// width of the EN 14811 grooved rails (59R2 = Ri59N, 60R2 = Ri60N) was not found in the
+/// reference (typical_parameters.csv), so this is an estimate: a groove of about 36 to 42 mm
+/// minus a tram flange of about 25 mm at the contact height minus the 3.5 mm gauge-side play
+/// leaves 8 to 13 mm; the smaller, 8 mm, is taken (groove contact happens earlier).
+pub const GROOVE_CLEARANCE: f64 = 0.008;
+/// Flange thickness at the contact height (m), the distance from the gauge-side contact circle to
+/// the back-side one: an assumed typical tram value.
+pub const FLANGE_THICKNESS: f64 = 0.025;
+
+/// The gauge-side (outer) flange contact: geometry, rail support and friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlangeParameters {
+    /// Cone slope delta of the flange face (rad).
+    pub angle: f64,
+    /// Lateral play before contact (m).
+    pub clearance: f64,
+    /// w: lateral offset of the contact circle from the running circle, towards the flange (m).
+    pub contact_offset: f64,
+    /// h: the contact circle's radius exceeds the rolling radius by this (m).
+    pub contact_depth: f64,
+    pub rail_stiffness: f64,
+    pub rail_damping: f64,
+    pub damping_ramp_depth: f64,
+    pub friction: f64,
+    pub sliding_regularisation_speed: f64,
+}
+
+impl Default for FlangeParameters {
+    /// The study's flange (physics.md 5.2) with the project's defaults above. `w` puts the
+    /// centred flange exactly `clearance` from a gauge face lying `GAUGE_FACE_TO_CROWN` inside
+    /// the crown.
+    fn default() -> Self {
+        FlangeParameters {
+            angle: FLANGE_ANGLE,
+            clearance: FLANGE_CLEARANCE,
+            contact_offset: GAUGE_FACE_TO_CROWN + FLANGE_CLEARANCE,
+            contact_depth: FLANGE_CONTACT_DEPTH,
+            rail_stiffness: RAIL_LATERAL_STIFFNESS,
+            rail_damping: RAIL_LATERAL_DAMPING,
+            damping_ramp_depth: DAMPING_RAMP_DEPTH,
+            friction: FLANGE_FRICTION,
+            sliding_regularisation_speed: FLANGE_SLIDING_REGULARISATION,
+        }
+    }
+}
+
+/// The groove (inner, check-face) contact on the flange's back.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrooveParameters {
+    /// Cone slope of the flange's back (rad); taken equal to the front (a symmetric flange).
+    pub back_angle: f64,
+    pub clearance: f64,
+    /// Lateral offset of the back contact circle from the running circle (m).
+    pub contact_offset: f64,
+}
+
+impl Default for GrooveParameters {
+    fn default() -> Self {
+        GrooveParameters {
+            back_angle: FLANGE_ANGLE,
+            clearance: GROOVE_CLEARANCE,
+            contact_offset: GAUGE_FACE_TO_CROWN + FLANGE_CLEARANCE + FLANGE_THICKNESS,
+        }
+    }
+}
+
+/// Which face of the flange.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlangeFace {
+    /// Gauge side: touches the rail head's gauge face (wheel moving outwards).
+    Gauge,
+    /// Back: touches the groove's check face (wheel moving inwards).
+    Groove,
+}
+
+/// One flange (or groove) contact evaluation, ground frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlangeContact {
+    pub face: FlangeFace,
+    /// Candidate contact point on the wheel.
+    pub point: Vector3<f64>,
+    /// Unit normal of the contact, from the rail into the wheel (the direction of the normal force
+    /// on the wheel).
+    pub normal: Vector3<f64>,
+    /// Lateral gap to the rail face (m); negative = penetration.
+    pub gap: f64,
+    /// Rate of the gap (m/s).
+    pub gap_rate: f64,
+    /// Lead of the contact point ahead of the axle, along the wheel's forward direction (m).
+    pub lead: f64,
+    /// Normal force magnitude (N), >= 0.
+    pub normal_force: f64,
+    /// Sliding velocity of the wheel over the rail at the point, tangent-plane part (m/s).
+    pub sliding_velocity: Vector3<f64>,
+    /// Total force of the rail on the wheel at `point` (normal + friction), N.
+    pub force: Vector3<f64>,
+}
+
+/// Normal force law of the laterally moving rail (see the module documentation).
+pub fn rail_normal_force(penetration: f64, penetration_rate: f64, parameters: &FlangeParameters) -> f64 {
+    if penetration <= 0.0 {
+        return 0.0;
+    }
+    let ramp = (penetration / parameters.damping_ramp_depth).min(1.0);
+    (parameters.rail_stiffness * penetration + parameters.rail_damping * penetration_rate * ramp).max(0.0)
+}
+
+/// Regularised Coulomb friction against `sliding` (tangent-plane velocity).
+pub fn flange_friction(normal_force: f64, sliding: &Vector3<f64>, parameters: &FlangeParameters) -> Vector3<f64> {
+    let speed = sliding.norm().hypot(parameters.sliding_regularisation_speed);
+    -(parameters.friction * normal_force / speed) * sliding
+}
+
+/// Evaluate one face of the flange of a wheel of rolling radius `wheel_radius` on the `side` rail.
+pub fn flange_contact(
+    wheel: &WheelState,
+    wheel_radius: f64,
+    track: &Track,
+    side: Side,
+    face: FlangeFace,
+    flange: &FlangeParameters,
+    groove: &GrooveParameters,
+) -> FlangeContact {
+    let coordinates = track.project(&wheel.position);
+    let frame = track.frame(coordinates.s);
+    let axle = wheel.axle();
+    // Towards the track centre from this rail: -side in the track's lateral direction.
+    let inwards = -side.sign() * frame.lateral;
+    let towards_flange = if axle.dot(&inwards) >= 0.0 { axle } else { -axle };
+    let forward = axle.cross(&frame.up).normalize();
+    let forward = if forward.dot(&frame.tangent) >= 0.0 { forward } else { -forward };
+    let down = towards_flange.cross(&forward).normalize();
+    let down = if down.dot(&frame.up) <= 0.0 { down } else { -down };
+    let (angle, offset, face_sign, clearance) = match face {
+        FlangeFace::Gauge => (flange.angle, flange.contact_offset, 1.0, flange.clearance),
+        FlangeFace::Groove => (groove.back_angle, groove.contact_offset, -1.0, groove.clearance),
+    };
+    let (sin_d, cos_d) = angle.sin_cos();
+    // Solve p sin(alpha) + q cos(alpha) = k (module documentation); the cone's lateral slope
+    // enters with the face's sign.
+    let t = frame.tangent;
+    let (p, q) = (forward.dot(&t), down.dot(&t));
+    let k = face_sign * (sin_d / cos_d) * towards_flange.dot(&t);
+    let amplitude = p.hypot(q);
+    // |sin| clamped below 1: beyond |psi| of about 12 deg the lead formula has no solution.
+    let alpha = (k / amplitude).clamp(-0.99, 0.99).asin() - q.atan2(p);
+    let radial = alpha.sin() * forward + alpha.cos() * down;
+    let radius = wheel_radius + flange.contact_depth;
+    let point = wheel.position + offset * towards_flange + radius * radial;
+    // Outward normal of the face; the rail pushes the wheel along its opposite.
+    let outward = cos_d * radial - face_sign * sin_d * towards_flange;
+    let normal = -outward;
+    // Lateral position of the point from the crown, measured towards the track centre.
+    let point_coordinates = track.project(&point);
+    let lambda = -side.sign() * (point_coordinates.lateral - track.rail_crown_offset(side));
+    let velocity = wheel.material_velocity(&point);
+    let point_frame = track.frame(point_coordinates.s);
+    let lambda_rate = -side.sign() * velocity.dot(&point_frame.lateral);
+    // Gauge face at lambda = w - clearance (towards the centre of it: the flange is inside);
+    // check face at lambda = w_back + clearance (the back is outside of it).
+    let (gap, gap_rate) = match face {
+        FlangeFace::Gauge => (lambda - (offset - clearance), lambda_rate),
+        FlangeFace::Groove => ((offset + clearance) - lambda, -lambda_rate),
+    };
+    let normal_force = rail_normal_force(-gap, -gap_rate, flange);
+    let sliding_velocity = velocity - velocity.dot(&normal) * normal;
+    let friction = flange_friction(normal_force, &sliding_velocity, flange);
+    FlangeContact {
+        face,
+        point,
+        normal,
+        gap,
+        gap_rate,
+        lead: (point - wheel.position).dot(&forward),
+        normal_force,
+        sliding_velocity,
+        force: normal_force * normal + friction,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::kinematics::tests::wheel_on_rail;
+
+    fn lateral_shift(wheel: &mut WheelState, track: &Track, s: f64, shift: f64) {
+        wheel.position += shift * track.frame(s).lateral;
+    }
+
+    #[test]
+    fn zero_force_inside_clearance_and_continuous_at_edge() {
+        let track = Track::study();
+        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
+        let s = 3.0;
+        // Right wheel moving right (outwards, -y) by less than, exactly and beyond the play.
+        for (shift, expect_contact) in [(0.0, false), (-0.0034, false), (-0.0036, true)] {
+            let mut w = wheel_on_rail(&track, Side::Right, s, 0.32, 0.0, 7.0, Vector3::zeros(), Vector3::zeros());
+            lateral_shift(&mut w, &track, s, shift);
+            let f = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Gauge, &flange, &groove);
+            assert!((f.gap - (FLANGE_CLEARANCE + shift)).abs() < 1e-9, "gap {}", f.gap);
+            assert_eq!(f.normal_force > 0.0, expect_contact, "shift {shift}: {f:?}");
+            if expect_contact {
+                // 0.1 mm beyond the play, no rate: k_r * 1e-4 = 1.5 kN.
+                assert!((f.normal_force - RAIL_LATERAL_STIFFNESS * 1e-4).abs() < 1e-3 * f.normal_force);
+                // The force pushes the wheel back inwards (+y) and up (flange angle).
+                assert!(f.force.y > 0.0 && f.force.z > 0.0);
+                assert!((f.normal.z.atan2(f.normal.y) - (std::f64::consts::FRAC_PI_2 - FLANGE_ANGLE)).abs() < 1e-9);
+            }
+        }
+        // Continuity at the edge, with the wheel moving outwards at 0.1 m/s (the dash-pot's ramp).
+        let force_at = |penetration: f64| rail_normal_force(penetration, 0.1, &flange);
+        assert_eq!(force_at(0.0), 0.0);
+        assert!(force_at(1e-9) < 1e-9 * (RAIL_LATERAL_STIFFNESS + 0.1 * RAIL_LATERAL_DAMPING / DAMPING_RAMP_DEPTH) + 1e-12);
+        // Never negative, even when leaving fast.
+        assert_eq!(rail_normal_force(1e-5, -10.0, &flange), 0.0);
+    }
+
+    #[test]
+    fn lead_follows_angle_of_attack() {
+        let track = Track::study();
+        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
+        for psi in [-0.02_f64, -0.005, 0.0, 0.01] {
+            let w = wheel_on_rail(&track, Side::Right, 3.0, 0.32, psi, 7.0, Vector3::zeros(), Vector3::zeros());
+            let f = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Gauge, &flange, &groove);
+            // Right wheel, flange towards +y: yawing nose-right (psi < 0) brings the flange's
+            // front to the rail: the point leads by (r0 + h) tan(delta) tan(-psi).
+            let expected = (0.32 + FLANGE_CONTACT_DEPTH) * FLANGE_ANGLE.tan() * (-psi).tan();
+            assert!((f.lead - expected).abs() < 1e-9, "psi {psi}: lead {} vs {expected}", f.lead);
+            // Wheel-flange normal perpendicular to the rail (the defining condition).
+            assert!(f.normal.dot(&track.frame(3.0).tangent).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn friction_opposes_sliding() {
+        let track = Track::study();
+        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
+        let s = 3.0;
+        let mut w = wheel_on_rail(&track, Side::Right, s, 0.32, -0.01, 7.0, Vector3::zeros(), Vector3::zeros());
+        lateral_shift(&mut w, &track, s, -0.004);
+        let f = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Gauge, &flange, &groove);
+        assert!(f.normal_force > 0.0);
+        let friction = f.force - f.normal_force * f.normal;
+        // Below the rail top the flange point moves backwards (rolling about the tread contact).
+        assert!(f.sliding_velocity.x < 0.0);
+        assert!(friction.dot(&f.sliding_velocity) < 0.0);
+        // Magnitude mu F_n (sliding >> v_eps), direction exactly against the sliding.
+        let expected = FLANGE_FRICTION * f.normal_force;
+        assert!((friction.norm() / expected - 1.0).abs() < 0.01);
+        let cross = friction.cross(&f.sliding_velocity).norm();
+        assert!(cross < 1e-9 * friction.norm() * f.sliding_velocity.norm());
+        // And zero friction at zero sliding (smooth regularisation).
+        assert_eq!(flange_friction(1e4, &Vector3::zeros(), &flange), Vector3::zeros());
+    }
+
+    #[test]
+    fn groove_contact_on_inward_motion() {
+        let track = Track::study();
+        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
+        let s = 3.0;
+        for (shift, expect) in [(0.0079, false), (0.0081, true)] {
+            let mut w = wheel_on_rail(&track, Side::Right, s, 0.32, 0.0, 7.0, Vector3::zeros(), Vector3::zeros());
+            lateral_shift(&mut w, &track, s, shift);
+            let g = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Groove, &flange, &groove);
+            assert!((g.gap - (GROOVE_CLEARANCE - shift)).abs() < 1e-9, "gap {}", g.gap);
+            assert_eq!(g.normal_force > 0.0, expect);
+            if expect {
+                // Pushes the right wheel outwards (-y).
+                assert!(g.force.y < 0.0);
+            }
+        }
+    }
+}

@@ -1,0 +1,228 @@
+//! One wheel's full contact evaluation: tread kinematics, Hertz, Kalker coefficients, the chosen
+//! tangential law, flange and groove. Model data in, a [`WheelContact`] value out, no allocation.
+
+use super::creep::{self, ContactPatch, CreepForces, CreepModel, Creepage};
+use super::fastsim::{FastsimSettings, fastsim};
+use super::flange::{FlangeContact, FlangeFace, FlangeParameters, GrooveParameters, flange_contact};
+use super::hertz::{ContactEllipse, HertzMethod, RelativeCurvature, contact_ellipse};
+use super::kalker::{KalkerCoefficients, kalker_coefficients};
+use super::kinematics::{TreadKinematics, WheelState, tread_kinematics};
+use super::{ContactError, Material, TREAD_FRICTION};
+use crate::track::Track;
+use nalgebra::Vector3;
+
+pub use crate::track::Side as WheelSide;
+
+/// What the tread-contact laws need that does not change during a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelRailModel {
+    /// Wheel and rail steel (the same for both).
+    pub material: Material,
+    /// Tread friction coefficient f.
+    pub tread_friction: f64,
+    pub creep_model: CreepModel,
+    pub hertz_method: HertzMethod,
+    pub fastsim: FastsimSettings,
+}
+
+impl Default for WheelRailModel {
+    /// physics.md 5.3: steel, f = 0.3, the saturated law; exact Hertz; FASTSIM 44 x 44 parabolic.
+    fn default() -> Self {
+        WheelRailModel {
+            material: Material::steel(),
+            tread_friction: TREAD_FRICTION,
+            creep_model: CreepModel::Saturated,
+            hertz_method: HertzMethod::Exact,
+            fastsim: FastsimSettings::default(),
+        }
+    }
+}
+
+/// A wheel: cylindrical tread, its rail, its flange (and groove, on a grooved rail).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelGeometry {
+    /// r0 (m).
+    pub rolling_radius: f64,
+    pub side: WheelSide,
+    pub flange: FlangeParameters,
+    /// `None` on a rail without a groove.
+    pub groove: Option<GrooveParameters>,
+}
+
+impl WheelGeometry {
+    /// A study wheel (physics.md 5.2) of the given radius on a grooved rail.
+    pub fn study(rolling_radius: f64, side: WheelSide) -> Self {
+        WheelGeometry {
+            rolling_radius,
+            side,
+            flange: FlangeParameters::default(),
+            groove: Some(GrooveParameters::default()),
+        }
+    }
+}
+
+/// A force and a moment of the rail on the wheel, applied at a point, ground frame: the runtime
+/// maps them to generalised forces with the point's Jacobians (`J_v^T F + J_w^T M`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForceAtPoint {
+    pub point: Vector3<f64>,
+    pub force: Vector3<f64>,
+    pub moment: Vector3<f64>,
+}
+
+/// The tread contact's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreadContact {
+    pub kinematics: TreadKinematics,
+    /// `None` when the normal load is zero (wheel unloaded or lifted).
+    pub ellipse: Option<ContactEllipse>,
+    pub coefficients: Option<KalkerCoefficients>,
+    /// Tangential forces and spin moment in the contact frame.
+    pub forces: CreepForces,
+    /// u = F_R' / (f N) of the linear forces (0 when unloaded).
+    pub u: f64,
+    /// The tangential force and spin moment at the contact point, ground frame (the normal force
+    /// is the constraint's reaction and is not included).
+    pub applied: ForceAtPoint,
+}
+
+/// Everything one evaluation gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelContact {
+    pub tread: TreadContact,
+    pub flange: FlangeContact,
+    pub groove: Option<FlangeContact>,
+}
+
+impl WheelContact {
+    /// Tread (tangential + spin), flange and groove loads, ready for `J^T F`; the groove entry is
+    /// zero when the rail has no groove.
+    pub fn applied_loads(&self) -> [ForceAtPoint; 3] {
+        let at = |c: &FlangeContact| ForceAtPoint { point: c.point, force: c.force, moment: Vector3::zeros() };
+        [self.tread.applied, at(&self.flange), self.groove.as_ref().map(at).unwrap_or_default()]
+    }
+}
+
+/// The tangential law chosen in `model`, for a patch and a creepage; returns the forces and u.
+pub fn tread_forces(model: &WheelRailModel, patch: &ContactPatch, creepage: Creepage) -> (CreepForces, f64) {
+    match model.creep_model {
+        CreepModel::Linear => {
+            let f = creep::linear_forces(patch, creepage);
+            (f, f.tangential_magnitude() / (patch.friction * patch.normal_load))
+        }
+        CreepModel::Saturated => {
+            let s = creep::white_garg_dukkipati(patch, creepage);
+            (s.forces, s.u)
+        }
+        CreepModel::ShenHedrickElkins => {
+            let s = creep::shen_hedrick_elkins(patch, creepage);
+            (s.forces, s.u)
+        }
+        CreepModel::Fastsim => {
+            let linear = creep::linear_forces(patch, creepage);
+            (fastsim(patch, creepage, &model.fastsim), linear.tangential_magnitude() / (patch.friction * patch.normal_load))
+        }
+    }
+}
+
+/// Build the Hertz/Kalker patch of a cylindrical tread on a circular rail head.
+pub fn tread_patch(
+    model: &WheelRailModel,
+    wheel_radius: f64,
+    rail_head_radius: f64,
+    normal_load: f64,
+) -> Result<ContactPatch, ContactError> {
+    if !(wheel_radius.is_finite() && wheel_radius > 0.0 && rail_head_radius.is_finite() && rail_head_radius > 0.0) {
+        return Err(ContactError::InvalidInput(format!(
+            "radii must be positive: wheel {wheel_radius} m, rail head {rail_head_radius} m"
+        )));
+    }
+    let curvature = RelativeCurvature::cylindrical_tread(wheel_radius, rail_head_radius);
+    let ellipse = contact_ellipse(normal_load, curvature, &model.material, model.hertz_method)?;
+    let coefficients = kalker_coefficients(ellipse.a_over_b(), model.material.poisson_ratio)?;
+    Ok(ContactPatch {
+        ellipse,
+        coefficients,
+        shear_modulus: model.material.shear_modulus(),
+        normal_load,
+        friction: model.tread_friction,
+    })
+}
+
+/// Evaluate one wheel: `normal_load` is the tread's normal force (N, the constraint multiplier
+/// of the contact; <= 0 means no load and no tread forces).
+pub fn evaluate_wheel(
+    model: &WheelRailModel,
+    geometry: &WheelGeometry,
+    track: &Track,
+    wheel: &WheelState,
+    normal_load: f64,
+) -> Result<WheelContact, ContactError> {
+    if !normal_load.is_finite() {
+        return Err(ContactError::InvalidInput(format!("normal load must be finite, got {normal_load}")));
+    }
+    let kinematics = tread_kinematics(wheel, geometry.rolling_radius, track, geometry.side);
+    let mut tread = TreadContact {
+        kinematics,
+        ellipse: None,
+        coefficients: None,
+        forces: CreepForces::default(),
+        u: 0.0,
+        applied: ForceAtPoint { point: kinematics.frame.point, ..Default::default() },
+    };
+    if normal_load > 0.0 {
+        let patch = tread_patch(model, geometry.rolling_radius, track.rail_profile.head_radius, normal_load)?;
+        let (forces, u) = tread_forces(model, &patch, kinematics.creepage);
+        let frame = &kinematics.frame;
+        tread.ellipse = Some(patch.ellipse);
+        tread.coefficients = Some(patch.coefficients);
+        tread.forces = forces;
+        tread.u = u;
+        tread.applied.force = forces.fx * frame.longitudinal + forces.fy * frame.lateral;
+        tread.applied.moment = forces.mz * frame.normal;
+    }
+    let default_groove = GrooveParameters::default();
+    let groove_parameters = geometry.groove.as_ref().unwrap_or(&default_groove);
+    let flange = flange_contact(wheel, geometry.rolling_radius, track, geometry.side, FlangeFace::Gauge, &geometry.flange, groove_parameters);
+    let groove = geometry.groove.map(|g| {
+        flange_contact(wheel, geometry.rolling_radius, track, geometry.side, FlangeFace::Groove, &geometry.flange, &g)
+    });
+    Ok(WheelContact { tread, flange, groove })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::kinematics::tests::wheel_on_rail;
+
+    #[test]
+    fn full_evaluation_in_the_curve() {
+        let track = Track::study();
+        let s = 40.0;
+        let frame = track.frame(s);
+        // A right (outer) wheel sliding 0.014 m/s forward and 0.021 m/s left: xi = (2e-3, 3e-3).
+        let slip = 0.014 * frame.tangent + 0.021 * frame.lateral;
+        let wheel = wheel_on_rail(&track, WheelSide::Right, s, 0.32, 0.0, 7.0, slip, Vector3::zeros());
+        let geometry = WheelGeometry::study(0.32, WheelSide::Right);
+        for creep_model in [CreepModel::Linear, CreepModel::Saturated, CreepModel::ShenHedrickElkins, CreepModel::Fastsim] {
+            let model = WheelRailModel { creep_model, ..Default::default() };
+            let c = evaluate_wheel(&model, &geometry, &track, &wheel, 30e3).unwrap();
+            // Tread: Hertz ellipse of the 0.64 m wheel on the 0.2 m head at 30 kN
+            // (reference/hertz_worked_examples.csv, COMPUTED row: a = 4.2758, b = 3.1267 mm).
+            let e = c.tread.ellipse.unwrap();
+            assert!((e.a / 4.2758e-3 - 1.0).abs() < 1e-4 && (e.b / 3.1267e-3 - 1.0).abs() < 1e-4);
+            // Force opposes the slip, lies in the tangent plane; bounded by f N except linear.
+            let f = c.tread.applied.force;
+            assert!(f.dot(&slip) < 0.0 && f.dot(&c.tread.kinematics.frame.normal).abs() < 1e-9);
+            if creep_model != CreepModel::Linear {
+                assert!(f.norm() <= 0.3 * 30e3 * (1.0 + 1e-3));
+            }
+            // Centred wheel: no flange or groove force.
+            assert_eq!(c.flange.normal_force, 0.0);
+            assert_eq!(c.groove.unwrap().normal_force, 0.0);
+        }
+        // Unloaded wheel: no tread forces, no error.
+        let c = evaluate_wheel(&WheelRailModel::default(), &geometry, &track, &wheel, 0.0).unwrap();
+        assert!(c.tread.ellipse.is_none() && c.tread.applied.force == Vector3::zeros());
+    }
+}
