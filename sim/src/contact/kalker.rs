@@ -27,6 +27,7 @@ pub struct KalkerCoefficients {
 }
 
 impl KalkerCoefficients {
+    #[cfg(test)]
     fn as_array(&self) -> [f64; 4] {
         [self.c11, self.c22, self.c23, self.c33]
     }
