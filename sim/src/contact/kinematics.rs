@@ -36,6 +36,16 @@ pub struct WheelState {
 }
 
 impl WheelState {
+    /// From plain arrays, as a model's sensor gives them (model-api `SensorKinematics`):
+    /// `rotation` row-major, its columns the wheel axes in the ground frame.
+    pub fn from_arrays(position: [f64; 3], rotation: [f64; 9], velocity: [f64; 3], angular_velocity: [f64; 3]) -> Self {
+        WheelState {
+            position: Vector3::from(position),
+            rotation: Matrix3::from_row_slice(&rotation),
+            velocity: Vector3::from(velocity),
+            angular_velocity: Vector3::from(angular_velocity),
+        }
+    }
     pub fn axle(&self) -> Vector3<f64> {
         self.rotation.column(1).into_owned()
     }
