@@ -3,8 +3,8 @@
 //! the saturated linear model). Run: `cargo bench -p benches --bench contact`.
 use criterion::{Criterion, criterion_group, criterion_main};
 use sim::contact::{
-    CreepModel, Creepage, WheelGeometry, WheelRailModel, WheelSide, WheelState, evaluate_wheel, tread_forces,
-    tread_patch,
+    CreepModel, Creepage, WheelGeometry, WheelRailModel, WheelSide, WheelState, evaluate_wheel,
+    tread_forces, tread_patch,
 };
 use sim::track::Track;
 use std::hint::black_box;
@@ -36,21 +36,43 @@ fn bench_wheel(c: &mut Criterion) {
         ("she", CreepModel::ShenHedrickElkins),
         ("fastsim", CreepModel::Fastsim),
     ] {
-        let model = WheelRailModel { creep_model, ..Default::default() };
+        let model = WheelRailModel {
+            creep_model,
+            ..Default::default()
+        };
         let check = evaluate_wheel(&model, &geometry, &track, &wheel, 40e3).unwrap();
-        assert!(check.flange.normal_force > 0.0, "the benchmark wheel should be in flange contact");
+        assert!(
+            check.flange.normal_force > 0.0,
+            "the benchmark wheel should be in flange contact"
+        );
         group.bench_function(name, |b| {
-            b.iter(|| evaluate_wheel(black_box(&model), &geometry, &track, black_box(&wheel), black_box(40e3)))
+            b.iter(|| {
+                evaluate_wheel(
+                    black_box(&model),
+                    &geometry,
+                    &track,
+                    black_box(&wheel),
+                    black_box(40e3),
+                )
+            })
         });
     }
     group.finish();
 
     let mut group = c.benchmark_group("force_law");
     let creepage = Creepage::new(0.002, -0.003, 0.2);
-    for (name, creep_model) in [("saturated", CreepModel::Saturated), ("fastsim", CreepModel::Fastsim)] {
-        let model = WheelRailModel { creep_model, ..Default::default() };
+    for (name, creep_model) in [
+        ("saturated", CreepModel::Saturated),
+        ("fastsim", CreepModel::Fastsim),
+    ] {
+        let model = WheelRailModel {
+            creep_model,
+            ..Default::default()
+        };
         let patch = tread_patch(&model, 0.32, 0.2, 40e3).unwrap();
-        group.bench_function(name, |b| b.iter(|| tread_forces(black_box(&model), black_box(&patch), black_box(creepage))));
+        group.bench_function(name, |b| {
+            b.iter(|| tread_forces(black_box(&model), black_box(&patch), black_box(creepage)))
+        });
     }
     group.finish();
 }

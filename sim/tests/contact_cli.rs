@@ -2,20 +2,37 @@
 use std::process::Command;
 
 fn tram(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_tram")).arg("contact").args(args).output().expect("tram runs")
+    Command::new(env!("CARGO_BIN_EXE_tram"))
+        .arg("contact")
+        .args(args)
+        .output()
+        .expect("tram runs")
 }
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = tram(args);
-    assert!(out.status.success(), "tram contact {args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "tram contact {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
 }
 
 fn field(v: &serde_json::Value, name: &str) -> f64 {
-    v[name].as_f64().unwrap_or_else(|| panic!("field {name} missing in {v}"))
+    v[name]
+        .as_f64()
+        .unwrap_or_else(|| panic!("field {name} missing in {v}"))
 }
 
-const TRAM_WHEEL: [&str; 6] = ["--load", "30000", "--wheel-radius", "0.32", "--rail-radius", "0.2"];
+const TRAM_WHEEL: [&str; 6] = [
+    "--load",
+    "30000",
+    "--wheel-radius",
+    "0.32",
+    "--rail-radius",
+    "0.2",
+];
 
 #[test]
 fn hertz_ellipse_matches_reference_example() {
@@ -36,13 +53,30 @@ fn linear_forces_by_hand_from_the_tables() {
     // nu = 0.25 is a column of reference/kalker_coefficients.csv, so the coefficients are a linear
     // interpolation in b/a = 3.1267/4.2758 = 0.73125 between the b/a = 0.7 and 0.8 rows.
     let mut args = TRAM_WHEEL.to_vec();
-    args.extend(["--poisson", "0.25", "--model", "linear", "--creepage", "0.001,0.002,0.5", "--json"]);
+    args.extend([
+        "--poisson",
+        "0.25",
+        "--model",
+        "linear",
+        "--creepage",
+        "0.001,0.002,0.5",
+        "--json",
+    ]);
     let v = json(&args);
     let t = (3.1267 / 4.2758 - 0.7) / 0.1;
     let lerp = |at_07: f64, at_08: f64| at_07 + t * (at_08 - at_07);
-    let (c11, c22, c23, c33) = (lerp(4.54, 4.36), lerp(4.21, 3.99), lerp(1.95, 1.75), lerp(0.965, 1.04));
+    let (c11, c22, c23, c33) = (
+        lerp(4.54, 4.36),
+        lerp(4.21, 3.99),
+        lerp(1.95, 1.75),
+        lerp(0.965, 1.04),
+    );
     for (name, expected) in [("c11", c11), ("c22", c22), ("c23", c23), ("c33", c33)] {
-        assert!((field(&v, name) / expected - 1.0).abs() < 1e-4, "{name}: {} vs {expected}", field(&v, name));
+        assert!(
+            (field(&v, name) / expected - 1.0).abs() < 1e-4,
+            "{name}: {} vs {expected}",
+            field(&v, name)
+        );
     }
     // Hertz semi-axes scale with (1 - nu^2)^(1/3) from the nu = 0.3 reference row.
     let scale = ((1.0 - 0.0625) / (1.0 - 0.09_f64)).cbrt();
@@ -55,7 +89,11 @@ fn linear_forces_by_hand_from_the_tables() {
     let fy = -c * c * g * c22 * 0.002 - c.powi(3) * g * c23 * 0.5;
     let mz = c.powi(3) * g * c23 * 0.002 - c.powi(4) * g * c33 * 0.5;
     for (name, expected) in [("fx", fx), ("fy", fy), ("mz", mz)] {
-        assert!((field(&v, name) / expected - 1.0).abs() < 2e-4, "{name}: {} vs {expected}", field(&v, name));
+        assert!(
+            (field(&v, name) / expected - 1.0).abs() < 2e-4,
+            "{name}: {} vs {expected}",
+            field(&v, name)
+        );
     }
     let u = fx.hypot(fy) / (0.3 * 30000.0);
     assert!((field(&v, "u") / u - 1.0).abs() < 2e-4);
@@ -89,16 +127,77 @@ fn human_table_prints() {
 #[test]
 fn bad_input_exits_with_code_2() {
     let cases: [&[&str]; 6] = [
-        &["--load", "-5", "--wheel-radius", "0.32", "--rail-radius", "0.2", "--creepage", "0,0,0"],
-        &["--load", "30000", "--wheel-radius", "0", "--rail-radius", "0.2", "--creepage", "0,0,0"],
-        &["--load", "30000", "--wheel-radius", "0.32", "--rail-radius", "0.2", "--creepage", "0.1,abc,0"],
-        &["--load", "30000", "--wheel-radius", "0.32", "--rail-radius", "0.2", "--creepage", "0.1,0"],
-        &["--load", "30000", "--wheel-radius", "0.32", "--rail-radius", "0.2", "--creepage", "0,0,0", "--poisson", "0.7"],
-        &["--load", "abc", "--wheel-radius", "0.32", "--rail-radius", "0.2", "--creepage", "0,0,0"],
+        &[
+            "--load",
+            "-5",
+            "--wheel-radius",
+            "0.32",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0,0,0",
+        ],
+        &[
+            "--load",
+            "30000",
+            "--wheel-radius",
+            "0",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0,0,0",
+        ],
+        &[
+            "--load",
+            "30000",
+            "--wheel-radius",
+            "0.32",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0.1,abc,0",
+        ],
+        &[
+            "--load",
+            "30000",
+            "--wheel-radius",
+            "0.32",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0.1,0",
+        ],
+        &[
+            "--load",
+            "30000",
+            "--wheel-radius",
+            "0.32",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0,0,0",
+            "--poisson",
+            "0.7",
+        ],
+        &[
+            "--load",
+            "abc",
+            "--wheel-radius",
+            "0.32",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0,0,0",
+        ],
     ];
     for args in cases {
         let out = tram(args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains("error"), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"));

@@ -85,12 +85,19 @@ fn parse_creepage(text: &str) -> Result<Creepage, CliError> {
         )));
     }
     let mut values = [0.0; 3];
-    for (value, (part, name)) in values.iter_mut().zip(parts.iter().zip(["XI_X", "XI_Y", "XI_SP"])) {
+    for (value, (part, name)) in values
+        .iter_mut()
+        .zip(parts.iter().zip(["XI_X", "XI_Y", "XI_SP"]))
+    {
         *value = part
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| CliError::input(format!("--creepage: {name} = '{part}' is not a finite number")))?;
+            .ok_or_else(|| {
+                CliError::input(format!(
+                    "--creepage: {name} = '{part}' is not a finite number"
+                ))
+            })?;
     }
     Ok(Creepage::new(values[0], values[1], values[2]))
 }
@@ -99,7 +106,9 @@ fn positive(name: &str, value: f64, unit: &str) -> Result<f64, CliError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(CliError::input(format!("{name} must be a positive number of {unit}, got {value}")))
+        Err(CliError::input(format!(
+            "{name} must be a positive number of {unit}, got {value}"
+        )))
     }
 }
 
@@ -110,10 +119,17 @@ pub fn compute(args: &ContactArgs) -> Result<ContactReport, CliError> {
     let rail_radius = positive("--rail-radius", args.rail_radius, "metres")?;
     let friction = positive("--friction", args.friction, "(dimensionless)")?;
     let creepage = parse_creepage(&args.creepage)?;
-    let material = Material::new(args.young_modulus, args.poisson).map_err(|e| CliError::input(e.to_string()))?;
-    let model = WheelRailModel { material, tread_friction: friction, creep_model: args.model.into(), ..Default::default() };
+    let material = Material::new(args.young_modulus, args.poisson)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    let model = WheelRailModel {
+        material,
+        tread_friction: friction,
+        creep_model: args.model.into(),
+        ..Default::default()
+    };
     // Both kinds of contact error (bad number, a/b outside Kalker's table) are bad input.
-    let patch = tread_patch(&model, wheel_radius, rail_radius, load).map_err(|e| CliError::input(e.to_string()))?;
+    let patch = tread_patch(&model, wheel_radius, rail_radius, load)
+        .map_err(|e| CliError::input(e.to_string()))?;
     let (forces, u) = tread_forces(&model, &patch, creepage);
     let k = patch.coefficients;
     Ok(ContactReport {
@@ -144,7 +160,10 @@ pub fn run(args: &ContactArgs) -> Result<(), CliError> {
         ModelArg::She => "Shen-Hedrick-Elkins",
         ModelArg::Fastsim => "FASTSIM (44 x 44, parabolic bound)",
     };
-    println!("wheel-rail contact: N = {} N, R_w = {} m, R_r = {} m, f = {}", args.load, args.wheel_radius, args.rail_radius, args.friction);
+    println!(
+        "wheel-rail contact: N = {} N, R_w = {} m, R_r = {} m, f = {}",
+        args.load, args.wheel_radius, args.rail_radius, args.friction
+    );
     println!("  creepage           xi_x, xi_y, xi_sp  {}", args.creepage);
     println!("  model              {model}");
     println!("Hertz ellipse");
@@ -152,7 +171,10 @@ pub fn run(args: &ContactArgs) -> Result<(), CliError> {
     println!("  b (lateral)        {:>12.4} mm", report.b * 1e3);
     println!("  a/b                {:>12.4}", report.a_over_b);
     println!("Kalker coefficients (nu = {})", args.poisson);
-    println!("  C11 C22 C23 C33    {:.4} {:.4} {:.4} {:.4}", report.c11, report.c22, report.c23, report.c33);
+    println!(
+        "  C11 C22 C23 C33    {:.4} {:.4} {:.4} {:.4}",
+        report.c11, report.c22, report.c23, report.c33
+    );
     println!("Forces of the rail on the wheel");
     println!("  Fx                 {:>12.2} N", report.fx);
     println!("  Fy                 {:>12.2} N", report.fy);

@@ -27,7 +27,11 @@ pub struct Creepage {
 
 impl Creepage {
     pub fn new(longitudinal: f64, lateral: f64, spin: f64) -> Self {
-        Creepage { longitudinal, lateral, spin }
+        Creepage {
+            longitudinal,
+            lateral,
+            spin,
+        }
     }
 }
 
@@ -123,7 +127,11 @@ fn reduction_factor(u: f64) -> f64 {
 
 fn saturation_measure(patch: &ContactPatch, linear: &CreepForces) -> f64 {
     let limit = patch.friction * patch.normal_load;
-    if limit > 0.0 { linear.tangential_magnitude() / limit } else { f64::INFINITY }
+    if limit > 0.0 {
+        linear.tangential_magnitude() / limit
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Shen-Hedrick-Elkins (1983): both tangential components scaled by `F_R / F_R'`, the spin
@@ -132,9 +140,17 @@ fn saturation_measure(patch: &ContactPatch, linear: &CreepForces) -> f64 {
 pub fn shen_hedrick_elkins(patch: &ContactPatch, creepage: Creepage) -> SaturatedForces {
     let linear = linear_forces(patch, creepage);
     let u = saturation_measure(patch, &linear);
-    let reduction = if u.is_finite() { reduction_factor(u) } else { 0.0 };
+    let reduction = if u.is_finite() {
+        reduction_factor(u)
+    } else {
+        0.0
+    };
     SaturatedForces {
-        forces: CreepForces { fx: linear.fx * reduction, fy: linear.fy * reduction, mz: linear.mz * reduction },
+        forces: CreepForces {
+            fx: linear.fx * reduction,
+            fy: linear.fy * reduction,
+            mz: linear.mz * reduction,
+        },
         u,
         reduction,
     }
@@ -159,12 +175,20 @@ pub fn white_garg_dukkipati(patch: &ContactPatch, creepage: Creepage) -> Saturat
     let linear = linear_forces(patch, creepage);
     let u = saturation_measure(patch, &linear);
     if !u.is_finite() {
-        return SaturatedForces { forces: CreepForces::default(), u, reduction: 0.0 };
+        return SaturatedForces {
+            forces: CreepForces::default(),
+            u,
+            reduction: 0.0,
+        };
     }
     let resultant = patch.friction * patch.normal_load * saturation_ratio(u);
     let reduction = reduction_factor(u);
     if resultant == 0.0 {
-        return SaturatedForces { forces: CreepForces::default(), u, reduction };
+        return SaturatedForces {
+            forces: CreepForces::default(),
+            u,
+            reduction,
+        };
     }
     let theta_linear = linear.fx.atan2(linear.fy);
     let k = &patch.coefficients;
@@ -179,7 +203,11 @@ pub fn white_garg_dukkipati(patch: &ContactPatch, creepage: Creepage) -> Saturat
     }
     let theta = theta_linear + (u / 3.0).min(1.0) * delta;
     SaturatedForces {
-        forces: CreepForces { fx: resultant * theta.sin(), fy: resultant * theta.cos(), mz: linear.mz * reduction },
+        forces: CreepForces {
+            fx: resultant * theta.sin(),
+            fy: resultant * theta.cos(),
+            mz: linear.mz * reduction,
+        },
         u,
         reduction,
     }
@@ -193,8 +221,18 @@ mod tests {
 
     /// A patch in SI units from the CONTACT-unit rows of creep_force_test_vectors.csv
     /// (a, b mm; N; G N/mm^2).
-    fn patch_mm(a_mm: f64, b_mm: f64, load: f64, g_mm: f64, nu: f64, friction: f64) -> ContactPatch {
-        let ellipse = ContactEllipse { a: a_mm * 1e-3, b: b_mm * 1e-3 };
+    fn patch_mm(
+        a_mm: f64,
+        b_mm: f64,
+        load: f64,
+        g_mm: f64,
+        nu: f64,
+        friction: f64,
+    ) -> ContactPatch {
+        let ellipse = ContactEllipse {
+            a: a_mm * 1e-3,
+            b: b_mm * 1e-3,
+        };
         ContactPatch {
             ellipse,
             coefficients: kalker_coefficients(ellipse.a_over_b(), nu).unwrap(),
@@ -224,19 +262,139 @@ mod tests {
     /// Rows of reference/creep_force_test_vectors.csv (distinct inputs; she_* and lin_* columns,
     /// Mz in N mm). G = 82000 N/mm^2, nu = 0.28 throughout.
     fn vectors() -> Vec<Vector> {
-        let row = |a, b, n, mu, xi, eta, phi, she: [f64; 3], lin: [f64; 3]| Vector { a, b, n, mu, xi, eta, phi, she, lin };
+        let row = |a, b, n, mu, xi, eta, phi, she: [f64; 3], lin: [f64; 3]| Vector {
+            a,
+            b,
+            n,
+            mu,
+            xi,
+            eta,
+            phi,
+            she,
+            lin,
+        };
         vec![
-            row(8.0, 4.0, 82000.0, 0.3, 0.0, -0.000625, 0.000625, [0.0, -13082.0, -52804.0], [0.0, -16493.0, -66573.0]),
-            row(4.25, 7.0, 42080.0, 0.3, 0.001, 0.0, 0.0004, [-6925.6, -4143.7, -36164.0], [-9365.0, -5603.2, -48902.0]),
-            row(6.304, 12.61, 106700.0, 0.33, 1e-5, 0.0, 0.0, [-242.8, 0.0, 0.0], [-243.36, 0.0, 0.0]),
-            row(6.304, 12.61, 106700.0, 0.33, 0.0004, 0.0, 0.0, [-8865.0, 0.0, 0.0], [-9734.5, 0.0, 0.0]),
-            row(6.304, 12.61, 106700.0, 0.33, 0.0016, 0.0, 0.0, [-26348.0, 0.0, 0.0], [-38938.0, 0.0, 0.0]),
-            row(6.304, 12.61, 106700.0, 0.33, 0.0028, 0.0, 0.0, [-33637.0, 0.0, 0.0], [-68142.0, 0.0, 0.0]),
-            row(6.304, 12.61, 106700.0, 0.33, 0.004, 0.0, 0.0, [-35194.0, 0.0, 0.0], [-97345.0, 0.0, 0.0]),
-            row(6.304, 12.61, 106700.0, 0.33, 0.1, 0.0, 0.0, [-35211.0, 0.0, 0.0], [-2.4336e6, 0.0, 0.0]),
-            row(7.257, 5.155, 90000.0, 0.3, 0.002, 0.003, 0.0001, [-14212.0, -21366.0, 49565.0], [-28380.0, -42666.0, 98974.0]),
-            row(7.257, 5.155, 90000.0, 0.3, 0.03, 0.02, 0.001, [-22152.0, -15437.0, 32423.0], [-4.257e5, -2.9666e5, 6.2309e5]),
-            row(7.257, 5.155, 45000.0, 0.3, 0.003, 0.002, 0.0001, [-11076.0, -7718.5, 16211.0], [-42570.0, -29666.0, 62309.0]),
+            row(
+                8.0,
+                4.0,
+                82000.0,
+                0.3,
+                0.0,
+                -0.000625,
+                0.000625,
+                [0.0, -13082.0, -52804.0],
+                [0.0, -16493.0, -66573.0],
+            ),
+            row(
+                4.25,
+                7.0,
+                42080.0,
+                0.3,
+                0.001,
+                0.0,
+                0.0004,
+                [-6925.6, -4143.7, -36164.0],
+                [-9365.0, -5603.2, -48902.0],
+            ),
+            row(
+                6.304,
+                12.61,
+                106700.0,
+                0.33,
+                1e-5,
+                0.0,
+                0.0,
+                [-242.8, 0.0, 0.0],
+                [-243.36, 0.0, 0.0],
+            ),
+            row(
+                6.304,
+                12.61,
+                106700.0,
+                0.33,
+                0.0004,
+                0.0,
+                0.0,
+                [-8865.0, 0.0, 0.0],
+                [-9734.5, 0.0, 0.0],
+            ),
+            row(
+                6.304,
+                12.61,
+                106700.0,
+                0.33,
+                0.0016,
+                0.0,
+                0.0,
+                [-26348.0, 0.0, 0.0],
+                [-38938.0, 0.0, 0.0],
+            ),
+            row(
+                6.304,
+                12.61,
+                106700.0,
+                0.33,
+                0.0028,
+                0.0,
+                0.0,
+                [-33637.0, 0.0, 0.0],
+                [-68142.0, 0.0, 0.0],
+            ),
+            row(
+                6.304,
+                12.61,
+                106700.0,
+                0.33,
+                0.004,
+                0.0,
+                0.0,
+                [-35194.0, 0.0, 0.0],
+                [-97345.0, 0.0, 0.0],
+            ),
+            row(
+                6.304,
+                12.61,
+                106700.0,
+                0.33,
+                0.1,
+                0.0,
+                0.0,
+                [-35211.0, 0.0, 0.0],
+                [-2.4336e6, 0.0, 0.0],
+            ),
+            row(
+                7.257,
+                5.155,
+                90000.0,
+                0.3,
+                0.002,
+                0.003,
+                0.0001,
+                [-14212.0, -21366.0, 49565.0],
+                [-28380.0, -42666.0, 98974.0],
+            ),
+            row(
+                7.257,
+                5.155,
+                90000.0,
+                0.3,
+                0.03,
+                0.02,
+                0.001,
+                [-22152.0, -15437.0, 32423.0],
+                [-4.257e5, -2.9666e5, 6.2309e5],
+            ),
+            row(
+                7.257,
+                5.155,
+                45000.0,
+                0.3,
+                0.003,
+                0.002,
+                0.0001,
+                [-11076.0, -7718.5, 16211.0],
+                [-42570.0, -29666.0, 62309.0],
+            ),
         ]
     }
 
@@ -290,10 +448,18 @@ mod tests {
         // Force direction continuous across u = 3 as well.
         let patch = patch_mm(7.257, 5.155, 90000.0, 82000.0, 0.28, 0.3);
         let direction = Creepage::new(0.002, 0.003, 0.0);
-        let u_of = |s: f64| white_garg_dukkipati(&patch, Creepage::new(direction.longitudinal * s, direction.lateral * s, 0.0));
+        let u_of = |s: f64| {
+            white_garg_dukkipati(
+                &patch,
+                Creepage::new(direction.longitudinal * s, direction.lateral * s, 0.0),
+            )
+        };
         let u1 = u_of(1.0).u;
         let (lo, hi) = (u_of(3.0 / u1 * (1.0 - 1e-9)), u_of(3.0 / u1 * (1.0 + 1e-9)));
-        assert!((lo.forces.fx - hi.forces.fx).abs() < 1e-3 && (lo.forces.fy - hi.forces.fy).abs() < 1e-3);
+        assert!(
+            (lo.forces.fx - hi.forces.fx).abs() < 1e-3
+                && (lo.forces.fy - hi.forces.fy).abs() < 1e-3
+        );
     }
 
     #[test]
@@ -302,8 +468,14 @@ mod tests {
         for scale in [1e-5, 1e-3, 1e-2, 0.1] {
             for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
                 let creepage = Creepage::new(sx * scale, 0.7 * sy * scale, 0.0);
-                for f in [white_garg_dukkipati(&patch, creepage), shen_hedrick_elkins(&patch, creepage)] {
-                    assert!(f.forces.fx * sx < 0.0 && f.forces.fy * sy < 0.0, "{creepage:?}: {f:?}");
+                for f in [
+                    white_garg_dukkipati(&patch, creepage),
+                    shen_hedrick_elkins(&patch, creepage),
+                ] {
+                    assert!(
+                        f.forces.fx * sx < 0.0 && f.forces.fy * sy < 0.0,
+                        "{creepage:?}: {f:?}"
+                    );
                 }
                 // At full slip the force is along -creepage exactly.
                 if scale >= 0.1 {

@@ -50,13 +50,21 @@ pub struct FastsimSettings {
 impl Default for FastsimSettings {
     /// 44 x 44, the coarse grid of CONTACT's `examples/fastsim` cases; parabolic bound.
     fn default() -> Self {
-        FastsimSettings { strips: 44, elements_per_strip: 44, bound: TractionBound::Parabolic }
+        FastsimSettings {
+            strips: 44,
+            elements_per_strip: 44,
+            bound: TractionBound::Parabolic,
+        }
     }
 }
 
 /// FASTSIM forces of the rail on the wheel, in the contact frame (same sign convention as
 /// [`super::creep::linear_forces`]).
-pub fn fastsim(patch: &ContactPatch, creepage: Creepage, settings: &FastsimSettings) -> CreepForces {
+pub fn fastsim(
+    patch: &ContactPatch,
+    creepage: Creepage,
+    settings: &FastsimSettings,
+) -> CreepForces {
     let (a, b) = (patch.ellipse.a, patch.ellipse.b);
     let g = patch.shear_modulus;
     let k = &patch.coefficients;
@@ -112,7 +120,10 @@ mod tests {
     use crate::contact::kalker::kalker_coefficients;
 
     fn patch_mm(a_mm: f64, b_mm: f64, load: f64, friction: f64) -> ContactPatch {
-        let ellipse = ContactEllipse { a: a_mm * 1e-3, b: b_mm * 1e-3 };
+        let ellipse = ContactEllipse {
+            a: a_mm * 1e-3,
+            b: b_mm * 1e-3,
+        };
         ContactPatch {
             ellipse,
             coefficients: kalker_coefficients(ellipse.a_over_b(), 0.28).unwrap(),
@@ -125,14 +136,28 @@ mod tests {
     #[test]
     fn agrees_with_linear_theory_at_small_creepage() {
         let patch = patch_mm(7.257, 5.155, 90000.0, 0.3);
-        let fine = FastsimSettings { strips: 100, elements_per_strip: 100, ..Default::default() };
-        for creepage in [Creepage::new(1e-7, 0.0, 0.0), Creepage::new(0.0, 1e-7, 0.0), Creepage::new(0.0, 0.0, 1e-5)] {
+        let fine = FastsimSettings {
+            strips: 100,
+            elements_per_strip: 100,
+            ..Default::default()
+        };
+        for creepage in [
+            Creepage::new(1e-7, 0.0, 0.0),
+            Creepage::new(0.0, 1e-7, 0.0),
+            Creepage::new(0.0, 0.0, 1e-5),
+        ] {
             let linear = linear_forces(&patch, creepage);
             let f = fastsim(&patch, creepage, &fine);
             let scale = linear.tangential_magnitude();
             // Midpoint rule over strips: error O(1/strips^2); 0.2 % at 100 strips.
-            assert!((f.fx - linear.fx).abs() < 2e-3 * scale, "{creepage:?}: {f:?} vs {linear:?}");
-            assert!((f.fy - linear.fy).abs() < 2e-3 * scale, "{creepage:?}: {f:?} vs {linear:?}");
+            assert!(
+                (f.fx - linear.fx).abs() < 2e-3 * scale,
+                "{creepage:?}: {f:?} vs {linear:?}"
+            );
+            assert!(
+                (f.fy - linear.fy).abs() < 2e-3 * scale,
+                "{creepage:?}: {f:?} vs {linear:?}"
+            );
         }
     }
 
@@ -140,11 +165,17 @@ mod tests {
     fn saturates_at_friction_limit() {
         let patch = patch_mm(6.304, 12.61, 106700.0, 0.33);
         for bound in [TractionBound::Parabolic, TractionBound::Elliptic] {
-            let settings = FastsimSettings { bound, ..Default::default() };
+            let settings = FastsimSettings {
+                bound,
+                ..Default::default()
+            };
             let f = fastsim(&patch, Creepage::new(0.3, 0.2, 0.0), &settings);
             let limit = 0.33 * 106700.0;
             // The discretised pressure integrates to N within the grid error.
-            assert!((f.tangential_magnitude() / limit - 1.0).abs() < 5e-3, "{bound:?}: {f:?}");
+            assert!(
+                (f.tangential_magnitude() / limit - 1.0).abs() < 5e-3,
+                "{bound:?}: {f:?}"
+            );
             assert!(f.fx < 0.0 && f.fy < 0.0);
         }
     }
@@ -171,9 +202,17 @@ mod tests {
         // vs -243.4 N at xi = 1e-5; even CONTACT's exact solver gives -247 N), so the curves differ
         // by up to 3 % at small creepage and meet at full slip: tolerance 3.5 %, then 0.5 %.
         for (xi, fx_ref) in published {
-            let f = fastsim(&patch, Creepage::new(xi, 0.0, 0.0), &FastsimSettings::default());
+            let f = fastsim(
+                &patch,
+                Creepage::new(xi, 0.0, 0.0),
+                &FastsimSettings::default(),
+            );
             let tol = if xi < 0.004 { 0.035 } else { 0.005 };
-            assert!((f.fx / fx_ref - 1.0).abs() < tol, "xi {xi}: {} vs {fx_ref}", f.fx);
+            assert!(
+                (f.fx / fx_ref - 1.0).abs() < tol,
+                "xi {xi}: {} vs {fx_ref}",
+                f.fx
+            );
         }
     }
 
@@ -188,14 +227,35 @@ mod tests {
         // below this one (its spin flexibility is not documented in the reference); M_z, which
         // the simplified theory does not tie to C33, agrees to 4 % and 8 %.
         let cases = [
-            (TractionBound::Parabolic, -15050.0_f64, -39000.0_f64, 0.07, 0.05),
+            (
+                TractionBound::Parabolic,
+                -15050.0_f64,
+                -39000.0_f64,
+                0.07,
+                0.05,
+            ),
             (TractionBound::Elliptic, -14800.0, -48290.0, 0.01, 0.09),
         ];
         for (bound, fy_ref, mz_ref, fy_tol, mz_tol) in cases {
-            let f = fastsim(&patch, creepage, &FastsimSettings { bound, ..Default::default() });
+            let f = fastsim(
+                &patch,
+                creepage,
+                &FastsimSettings {
+                    bound,
+                    ..Default::default()
+                },
+            );
             assert!(f.fx.abs() < 1e-6 * fy_ref.abs());
-            assert!((f.fy / fy_ref - 1.0).abs() < fy_tol, "{bound:?}: Fy {} vs {fy_ref}", f.fy);
-            assert!((f.mz * 1e3 / mz_ref - 1.0).abs() < mz_tol, "{bound:?}: Mz {} vs {mz_ref}", f.mz * 1e3);
+            assert!(
+                (f.fy / fy_ref - 1.0).abs() < fy_tol,
+                "{bound:?}: Fy {} vs {fy_ref}",
+                f.fy
+            );
+            assert!(
+                (f.mz * 1e3 / mz_ref - 1.0).abs() < mz_tol,
+                "{bound:?}: Mz {} vs {mz_ref}",
+                f.mz * 1e3
+            );
         }
     }
 }

@@ -160,17 +160,28 @@ pub struct FlangeContact {
 }
 
 /// Normal force law of the laterally moving rail (see the module documentation).
-pub fn rail_normal_force(penetration: f64, penetration_rate: f64, parameters: &FlangeParameters) -> f64 {
+pub fn rail_normal_force(
+    penetration: f64,
+    penetration_rate: f64,
+    parameters: &FlangeParameters,
+) -> f64 {
     if penetration <= 0.0 {
         return 0.0;
     }
     let ramp = (penetration / parameters.damping_ramp_depth).min(1.0);
-    (parameters.rail_stiffness * penetration + parameters.rail_damping * penetration_rate * ramp).max(0.0)
+    (parameters.rail_stiffness * penetration + parameters.rail_damping * penetration_rate * ramp)
+        .max(0.0)
 }
 
 /// Regularised Coulomb friction against `sliding` (tangent-plane velocity).
-pub fn flange_friction(normal_force: f64, sliding: &Vector3<f64>, parameters: &FlangeParameters) -> Vector3<f64> {
-    let speed = sliding.norm().hypot(parameters.sliding_regularisation_speed);
+pub fn flange_friction(
+    normal_force: f64,
+    sliding: &Vector3<f64>,
+    parameters: &FlangeParameters,
+) -> Vector3<f64> {
+    let speed = sliding
+        .norm()
+        .hypot(parameters.sliding_regularisation_speed);
     -(parameters.friction * normal_force / speed) * sliding
 }
 
@@ -189,14 +200,31 @@ pub fn flange_contact(
     let axle = wheel.axle();
     // Towards the track centre from this rail: -side in the track's lateral direction.
     let inwards = -side.sign() * frame.lateral;
-    let towards_flange = if axle.dot(&inwards) >= 0.0 { axle } else { -axle };
+    let towards_flange = if axle.dot(&inwards) >= 0.0 {
+        axle
+    } else {
+        -axle
+    };
     let forward = axle.cross(&frame.up).normalize();
-    let forward = if forward.dot(&frame.tangent) >= 0.0 { forward } else { -forward };
+    let forward = if forward.dot(&frame.tangent) >= 0.0 {
+        forward
+    } else {
+        -forward
+    };
     let down = towards_flange.cross(&forward).normalize();
-    let down = if down.dot(&frame.up) <= 0.0 { down } else { -down };
+    let down = if down.dot(&frame.up) <= 0.0 {
+        down
+    } else {
+        -down
+    };
     let (angle, offset, face_sign, clearance) = match face {
         FlangeFace::Gauge => (flange.angle, flange.contact_offset, 1.0, flange.clearance),
-        FlangeFace::Groove => (groove.back_angle, groove.contact_offset, -1.0, groove.clearance),
+        FlangeFace::Groove => (
+            groove.back_angle,
+            groove.contact_offset,
+            -1.0,
+            groove.clearance,
+        ),
     };
     let (sin_d, cos_d) = angle.sin_cos();
     // Solve p sin(alpha) + q cos(alpha) = k (module documentation); the cone's lateral slope
@@ -257,23 +285,54 @@ mod tests {
         let s = 3.0;
         // Right wheel moving right (outwards, -y) by less than, exactly and beyond the play.
         for (shift, expect_contact) in [(0.0, false), (-0.0034, false), (-0.0036, true)] {
-            let mut w = wheel_on_rail(&track, Side::Right, s, 0.32, 0.0, 7.0, Vector3::zeros(), Vector3::zeros());
+            let mut w = wheel_on_rail(
+                &track,
+                Side::Right,
+                s,
+                0.32,
+                0.0,
+                7.0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            );
             lateral_shift(&mut w, &track, s, shift);
-            let f = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Gauge, &flange, &groove);
-            assert!((f.gap - (FLANGE_CLEARANCE + shift)).abs() < 1e-9, "gap {}", f.gap);
+            let f = flange_contact(
+                &w,
+                0.32,
+                &track,
+                Side::Right,
+                FlangeFace::Gauge,
+                &flange,
+                &groove,
+            );
+            assert!(
+                (f.gap - (FLANGE_CLEARANCE + shift)).abs() < 1e-9,
+                "gap {}",
+                f.gap
+            );
             assert_eq!(f.normal_force > 0.0, expect_contact, "shift {shift}: {f:?}");
             if expect_contact {
                 // 0.1 mm beyond the play, no rate: k_r * 1e-4 = 1.5 kN.
-                assert!((f.normal_force - RAIL_LATERAL_STIFFNESS * 1e-4).abs() < 1e-3 * f.normal_force);
+                assert!(
+                    (f.normal_force - RAIL_LATERAL_STIFFNESS * 1e-4).abs() < 1e-3 * f.normal_force
+                );
                 // The force pushes the wheel back inwards (+y) and up (flange angle).
                 assert!(f.force.y > 0.0 && f.force.z > 0.0);
-                assert!((f.normal.z.atan2(f.normal.y) - (std::f64::consts::FRAC_PI_2 - FLANGE_ANGLE)).abs() < 1e-9);
+                assert!(
+                    (f.normal.z.atan2(f.normal.y) - (std::f64::consts::FRAC_PI_2 - FLANGE_ANGLE))
+                        .abs()
+                        < 1e-9
+                );
             }
         }
         // Continuity at the edge, with the wheel moving outwards at 0.1 m/s (the dash-pot's ramp).
         let force_at = |penetration: f64| rail_normal_force(penetration, 0.1, &flange);
         assert_eq!(force_at(0.0), 0.0);
-        assert!(force_at(1e-9) < 1e-9 * (RAIL_LATERAL_STIFFNESS + 0.1 * RAIL_LATERAL_DAMPING / DAMPING_RAMP_DEPTH) + 1e-12);
+        assert!(
+            force_at(1e-9)
+                < 1e-9 * (RAIL_LATERAL_STIFFNESS + 0.1 * RAIL_LATERAL_DAMPING / DAMPING_RAMP_DEPTH)
+                    + 1e-12
+        );
         // Never negative, even when leaving fast.
         assert_eq!(rail_normal_force(1e-5, -10.0, &flange), 0.0);
     }
@@ -283,12 +342,33 @@ mod tests {
         let track = Track::study();
         let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
         for psi in [-0.02_f64, -0.005, 0.0, 0.01] {
-            let w = wheel_on_rail(&track, Side::Right, 3.0, 0.32, psi, 7.0, Vector3::zeros(), Vector3::zeros());
-            let f = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Gauge, &flange, &groove);
+            let w = wheel_on_rail(
+                &track,
+                Side::Right,
+                3.0,
+                0.32,
+                psi,
+                7.0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            );
+            let f = flange_contact(
+                &w,
+                0.32,
+                &track,
+                Side::Right,
+                FlangeFace::Gauge,
+                &flange,
+                &groove,
+            );
             // Right wheel, flange towards +y: yawing nose-right (psi < 0) brings the flange's
             // front to the rail: the point leads by (r0 + h) tan(delta) tan(-psi).
             let expected = (0.32 + FLANGE_CONTACT_DEPTH) * FLANGE_ANGLE.tan() * (-psi).tan();
-            assert!((f.lead - expected).abs() < 1e-9, "psi {psi}: lead {} vs {expected}", f.lead);
+            assert!(
+                (f.lead - expected).abs() < 1e-9,
+                "psi {psi}: lead {} vs {expected}",
+                f.lead
+            );
             // Wheel-flange normal perpendicular to the rail (the defining condition).
             assert!(f.normal.dot(&track.frame(3.0).tangent).abs() < 1e-9);
         }
@@ -299,9 +379,26 @@ mod tests {
         let track = Track::study();
         let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
         let s = 3.0;
-        let mut w = wheel_on_rail(&track, Side::Right, s, 0.32, -0.01, 7.0, Vector3::zeros(), Vector3::zeros());
+        let mut w = wheel_on_rail(
+            &track,
+            Side::Right,
+            s,
+            0.32,
+            -0.01,
+            7.0,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
         lateral_shift(&mut w, &track, s, -0.004);
-        let f = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Gauge, &flange, &groove);
+        let f = flange_contact(
+            &w,
+            0.32,
+            &track,
+            Side::Right,
+            FlangeFace::Gauge,
+            &flange,
+            &groove,
+        );
         assert!(f.normal_force > 0.0);
         let friction = f.force - f.normal_force * f.normal;
         // Below the rail top the flange point moves backwards (rolling about the tread contact).
@@ -313,7 +410,10 @@ mod tests {
         let cross = friction.cross(&f.sliding_velocity).norm();
         assert!(cross < 1e-9 * friction.norm() * f.sliding_velocity.norm());
         // And zero friction at zero sliding (smooth regularisation).
-        assert_eq!(flange_friction(1e4, &Vector3::zeros(), &flange), Vector3::zeros());
+        assert_eq!(
+            flange_friction(1e4, &Vector3::zeros(), &flange),
+            Vector3::zeros()
+        );
     }
 
     #[test]
@@ -322,10 +422,31 @@ mod tests {
         let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
         let s = 3.0;
         for (shift, expect) in [(0.0079, false), (0.0081, true)] {
-            let mut w = wheel_on_rail(&track, Side::Right, s, 0.32, 0.0, 7.0, Vector3::zeros(), Vector3::zeros());
+            let mut w = wheel_on_rail(
+                &track,
+                Side::Right,
+                s,
+                0.32,
+                0.0,
+                7.0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            );
             lateral_shift(&mut w, &track, s, shift);
-            let g = flange_contact(&w, 0.32, &track, Side::Right, FlangeFace::Groove, &flange, &groove);
-            assert!((g.gap - (GROOVE_CLEARANCE - shift)).abs() < 1e-9, "gap {}", g.gap);
+            let g = flange_contact(
+                &w,
+                0.32,
+                &track,
+                Side::Right,
+                FlangeFace::Groove,
+                &flange,
+                &groove,
+            );
+            assert!(
+                (g.gap - (GROOVE_CLEARANCE - shift)).abs() < 1e-9,
+                "gap {}",
+                g.gap
+            );
             assert_eq!(g.normal_force > 0.0, expect);
             if expect {
                 // Pushes the right wheel outwards (-y).

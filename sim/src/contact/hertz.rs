@@ -96,7 +96,10 @@ pub fn contact_ellipse_two_materials(
     body2: &Material,
     method: HertzMethod,
 ) -> Result<ContactEllipse, ContactError> {
-    let RelativeCurvature { along_rolling: a_curv, lateral: b_curv } = curvature;
+    let RelativeCurvature {
+        along_rolling: a_curv,
+        lateral: b_curv,
+    } = curvature;
     if !(normal_load.is_finite() && normal_load > 0.0) {
         return Err(ContactError::InvalidInput(format!(
             "normal load must be positive and finite, got {normal_load} N"
@@ -114,7 +117,9 @@ pub fn contact_ellipse_two_materials(
     let cos_theta = (b_curv - a_curv).abs() / sum;
     let (m, n) = match method {
         HertzMethod::Exact => hertz_mn_exact(cos_theta),
-        HertzMethod::Tabulated => hertz_mn_tabulated(cos_theta.clamp(0.0, 1.0).acos().to_degrees())?,
+        HertzMethod::Tabulated => {
+            hertz_mn_tabulated(cos_theta.clamp(0.0, 1.0).acos().to_degrees())?
+        }
     };
     let (major, minor) = (m * q, n * q);
     // The major axis lies along the direction of the smaller relative curvature.
@@ -155,7 +160,10 @@ pub fn complete_elliptic_integrals(parameter: f64) -> (f64, f64) {
 pub fn hertz_mn_exact(cos_theta: f64) -> (f64, f64) {
     let ratio = minor_over_major(cos_theta.clamp(0.0, 1.0));
     let (_, e) = complete_elliptic_integrals(1.0 - ratio * ratio);
-    ((2.0 * e / (PI * ratio * ratio)).cbrt(), (2.0 * e * ratio / PI).cbrt())
+    (
+        (2.0 * e / (PI * ratio * ratio)).cbrt(),
+        (2.0 * e * ratio / PI).cbrt(),
+    )
 }
 
 /// Axis ratio minor/major for a given cos(theta), by bisection on log(ratio) (cos(theta) falls
@@ -197,7 +205,11 @@ static HERTZ_TABLE: LazyLock<HertzTable> = LazyLock::new(|| {
 });
 
 fn parse_hertz_table(text: &str) -> Result<HertzTable, String> {
-    let mut table = HertzTable { theta_deg: Vec::new(), m: Vec::new(), n: Vec::new() };
+    let mut table = HertzTable {
+        theta_deg: Vec::new(),
+        m: Vec::new(),
+        n: Vec::new(),
+    };
     for (line_no, line) in text.lines().enumerate() {
         if line.starts_with('#') || line.starts_with("theta_deg") || line.trim().is_empty() {
             continue;
@@ -206,7 +218,9 @@ fn parse_hertz_table(text: &str) -> Result<HertzTable, String> {
             line.split(',')
                 .nth(i)
                 .and_then(|s| s.trim().parse::<f64>().ok())
-                .ok_or_else(|| format!("hertz_coefficients.csv line {}: bad field {i}", line_no + 1))
+                .ok_or_else(|| {
+                    format!("hertz_coefficients.csv line {}: bad field {i}", line_no + 1)
+                })
         };
         table.theta_deg.push(field(0)?);
         table.m.push(field(1)?);
@@ -232,7 +246,10 @@ pub fn hertz_mn_tabulated(theta_deg: f64) -> Result<(f64, f64), ContactError> {
         )));
     }
     let count = t.theta_deg.len();
-    let upper = t.theta_deg.partition_point(|&x| x < theta_deg).clamp(1, count - 1);
+    let upper = t
+        .theta_deg
+        .partition_point(|&x| x < theta_deg)
+        .clamp(1, count - 1);
     let start = upper.saturating_sub(2).min(count - 4);
     let mut m = 0.0;
     let mut n = 0.0;
@@ -264,13 +281,23 @@ mod tests {
         // (A, B, N, E, nu, a, b, tolerance on a and b, relative)
         // CONTACT prints a, b to 3-4 digits; its inputs are printed to 4 digits: 0.1 %.
         (0.0008464, 0.002406, 82000.0, 209920.0, 0.28, 8.0, 4.0, 1e-3),
-        (0.0008, 0.0002814, 106700.0, 209920.0, 0.28, 6.304, 12.61, 1e-3),
+        (
+            0.0008, 0.0002814, 106700.0, 209920.0, 0.28, 6.304, 12.61, 1e-3,
+        ),
         (0.001214, 0.000573, 42080.0, 209920.0, 0.28, 4.25, 7.0, 1e-3),
         // COMPUTED rows (SI units given in mm here): 5 significant digits printed.
-        (1.08696e-3, 1.66667e-3, 100000.0, 210000.0, 0.3, 7.1617, 5.3872, 1e-4),
-        (1.5625e-3, 2.5e-3, 30000.0, 210000.0, 0.3, 4.2758, 3.1267, 1e-4),
-        (1.5625e-3, 2.5e-3, 50000.0, 210000.0, 0.3, 5.0696, 3.7071, 1e-4),
-        (2.53165e-3, 2.5e-3, 30000.0, 210000.0, 0.3, 3.3699, 3.3983, 1e-4),
+        (
+            1.08696e-3, 1.66667e-3, 100000.0, 210000.0, 0.3, 7.1617, 5.3872, 1e-4,
+        ),
+        (
+            1.5625e-3, 2.5e-3, 30000.0, 210000.0, 0.3, 4.2758, 3.1267, 1e-4,
+        ),
+        (
+            1.5625e-3, 2.5e-3, 50000.0, 210000.0, 0.3, 5.0696, 3.7071, 1e-4,
+        ),
+        (
+            2.53165e-3, 2.5e-3, 30000.0, 210000.0, 0.3, 3.3699, 3.3983, 1e-4,
+        ),
     ];
 
     #[test]
@@ -288,14 +315,27 @@ mod tests {
         for &(a_curv, b_curv, load, e_mm, nu, a_ref, b_ref, tol) in &WORKED_EXAMPLES {
             let material = Material::new(e_mm * 1e6, nu).unwrap();
             // mm -> m: curvature x 1000, lengths / 1000.
-            let curvature = RelativeCurvature { along_rolling: a_curv * 1e3, lateral: b_curv * 1e3 };
+            let curvature = RelativeCurvature {
+                along_rolling: a_curv * 1e3,
+                lateral: b_curv * 1e3,
+            };
             for method in [HertzMethod::Exact, HertzMethod::Tabulated] {
                 let ellipse = contact_ellipse(load, curvature, &material, method).unwrap();
                 let (a, b) = (ellipse.a * 1e3, ellipse.b * 1e3);
                 // Tabulated interpolation adds up to 5e-4 relative error on top.
-                let tol = if method == HertzMethod::Tabulated { tol + 5e-4 } else { tol };
-                assert!((a / a_ref - 1.0).abs() < tol, "{method:?} a = {a} vs {a_ref} mm");
-                assert!((b / b_ref - 1.0).abs() < tol, "{method:?} b = {b} vs {b_ref} mm");
+                let tol = if method == HertzMethod::Tabulated {
+                    tol + 5e-4
+                } else {
+                    tol
+                };
+                assert!(
+                    (a / a_ref - 1.0).abs() < tol,
+                    "{method:?} a = {a} vs {a_ref} mm"
+                );
+                assert!(
+                    (b / b_ref - 1.0).abs() < tol,
+                    "{method:?} b = {b} vs {b_ref} mm"
+                );
             }
         }
     }
@@ -304,11 +344,21 @@ mod tests {
     fn exact_and_tabulated_agree() {
         let material = contact_material();
         for &(a_curv, b_curv, load, ..) in &WORKED_EXAMPLES {
-            let curvature = RelativeCurvature { along_rolling: a_curv, lateral: b_curv };
+            let curvature = RelativeCurvature {
+                along_rolling: a_curv,
+                lateral: b_curv,
+            };
             let exact = contact_ellipse(load, curvature, &material, HertzMethod::Exact).unwrap();
-            let table = contact_ellipse(load, curvature, &material, HertzMethod::Tabulated).unwrap();
-            assert!((exact.a / table.a - 1.0).abs() < 5e-4, "{exact:?} {table:?}");
-            assert!((exact.b / table.b - 1.0).abs() < 5e-4, "{exact:?} {table:?}");
+            let table =
+                contact_ellipse(load, curvature, &material, HertzMethod::Tabulated).unwrap();
+            assert!(
+                (exact.a / table.a - 1.0).abs() < 5e-4,
+                "{exact:?} {table:?}"
+            );
+            assert!(
+                (exact.b / table.b - 1.0).abs() < 5e-4,
+                "{exact:?} {table:?}"
+            );
         }
     }
 
@@ -322,7 +372,11 @@ mod tests {
         let curvature = RelativeCurvature::from_curvatures(1.0 / radius, 1.0 / radius, 0.0, 0.0);
         for method in [HertzMethod::Exact, HertzMethod::Tabulated] {
             let e = contact_ellipse(load, curvature, &material, method).unwrap();
-            assert!((e.a / closed - 1.0).abs() < 1e-9, "{method:?}: {} vs {closed}", e.a);
+            assert!(
+                (e.a / closed - 1.0).abs() < 1e-9,
+                "{method:?}: {} vs {closed}",
+                e.a
+            );
             assert!((e.b / closed - 1.0).abs() < 1e-9);
         }
     }
@@ -333,7 +387,11 @@ mod tests {
         let t = &*HERTZ_TABLE;
         for i in 0..t.theta_deg.len() {
             let (m, n) = hertz_mn_exact(t.theta_deg[i].to_radians().cos());
-            assert!((m - t.m[i]).abs() < 6e-5 * t.m[i].max(1.0), "theta {}: m {m}", t.theta_deg[i]);
+            assert!(
+                (m - t.m[i]).abs() < 6e-5 * t.m[i].max(1.0),
+                "theta {}: m {m}",
+                t.theta_deg[i]
+            );
             assert!((n - t.n[i]).abs() < 6e-5, "theta {}: n {n}", t.theta_deg[i]);
         }
     }
@@ -344,7 +402,10 @@ mod tests {
         let curvature = RelativeCurvature::cylindrical_tread(0.32, 0.2);
         assert!(contact_ellipse(-1.0, curvature, &material, HertzMethod::Exact).is_err());
         assert!(contact_ellipse(f64::NAN, curvature, &material, HertzMethod::Exact).is_err());
-        let flat = RelativeCurvature { along_rolling: 0.0, lateral: 2.5 };
+        let flat = RelativeCurvature {
+            along_rolling: 0.0,
+            lateral: 2.5,
+        };
         assert!(contact_ellipse(1e4, flat, &material, HertzMethod::Exact).is_err());
         assert!(hertz_mn_tabulated(0.1).is_err());
     }

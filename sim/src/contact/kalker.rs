@@ -32,7 +32,12 @@ impl KalkerCoefficients {
         [self.c11, self.c22, self.c23, self.c33]
     }
     fn from_array(c: [f64; 4]) -> Self {
-        KalkerCoefficients { c11: c[0], c22: c[1], c23: c[2], c33: c[3] }
+        KalkerCoefficients {
+            c11: c[0],
+            c22: c[1],
+            c23: c[2],
+            c33: c[3],
+        }
     }
 }
 
@@ -54,7 +59,10 @@ static KALKER_TABLE: LazyLock<KalkerTable> = LazyLock::new(|| {
 });
 
 fn parse_kalker_table(text: &str) -> Result<KalkerTable, String> {
-    let mut table = KalkerTable { a_le_b: [[[f64::NAN; 4]; 3]; G_ROWS], a_ge_b: [[[f64::NAN; 4]; 3]; G_ROWS] };
+    let mut table = KalkerTable {
+        a_le_b: [[[f64::NAN; 4]; 3]; G_ROWS],
+        a_ge_b: [[[f64::NAN; 4]; 3]; G_ROWS],
+    };
     for (line_no, line) in text.lines().enumerate() {
         if line.starts_with('#') || line.starts_with("ratio_type") || line.trim().is_empty() {
             continue;
@@ -67,7 +75,10 @@ fn parse_kalker_table(text: &str) -> Result<KalkerTable, String> {
         let num = |i: usize| fields[i].parse::<f64>().map_err(|_| bad());
         let (ratio, nu) = (num(1)?, num(3)?);
         let g_index = (ratio * 10.0).round() as usize;
-        let nu_index = NU_COLUMNS.iter().position(|&x| (x - nu).abs() < 1e-9).ok_or_else(bad)?;
+        let nu_index = NU_COLUMNS
+            .iter()
+            .position(|&x| (x - nu).abs() < 1e-9)
+            .ok_or_else(bad)?;
         if !(1..=G_ROWS).contains(&g_index) || ((g_index as f64) / 10.0 - ratio).abs() > 1e-9 {
             return Err(bad());
         }
@@ -82,7 +93,13 @@ fn parse_kalker_table(text: &str) -> Result<KalkerTable, String> {
             _ => return Err(bad()),
         }
     }
-    let complete = |branch: &[[[f64; 4]; 3]; G_ROWS]| branch.iter().flatten().flatten().all(|v| v.is_finite() && *v > 0.0);
+    let complete = |branch: &[[[f64; 4]; 3]; G_ROWS]| {
+        branch
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|v| v.is_finite() && *v > 0.0)
+    };
     if !complete(&table.a_le_b) || !complete(&table.a_ge_b) {
         return Err("kalker_coefficients.csv: table incomplete (need g = 0.1..1 x nu = 0, 0.25, 0.5 on both branches)".into());
     }
@@ -104,7 +121,11 @@ pub fn kalker_coefficients(a_over_b: f64, nu: f64) -> Result<KalkerCoefficients,
         )));
     }
     let table = &*KALKER_TABLE;
-    let (branch, g) = if a_over_b <= 1.0 { (&table.a_le_b, a_over_b) } else { (&table.a_ge_b, 1.0 / a_over_b) };
+    let (branch, g) = if a_over_b <= 1.0 {
+        (&table.a_le_b, a_over_b)
+    } else {
+        (&table.a_ge_b, 1.0 / a_over_b)
+    };
     // Linear in g between the rows g_i = (i + 1)/10.
     let position = (g * 10.0 - 1.0).clamp(0.0, (G_ROWS - 1) as f64);
     let lower = (position.floor() as usize).min(G_ROWS - 2);
@@ -120,7 +141,8 @@ pub fn kalker_coefficients(a_over_b: f64, nu: f64) -> Result<KalkerCoefficients,
     for (k, value) in result.iter_mut().enumerate() {
         let mut inverse = 0.0;
         for (column, weight) in weights.iter().enumerate() {
-            let c = (1.0 - fraction) * branch[lower][column][k] + fraction * branch[lower + 1][column][k];
+            let c = (1.0 - fraction) * branch[lower][column][k]
+                + fraction * branch[lower + 1][column][k];
             inverse += weight / c;
         }
         *value = 1.0 / inverse;
@@ -151,7 +173,10 @@ mod tests {
         for (a_over_b, nu, expected) in rows {
             let c = kalker_coefficients(a_over_b, nu).unwrap().as_array();
             for k in 0..4 {
-                assert!(close(c[k], expected[k], 1e-12), "a/b {a_over_b} nu {nu}: {c:?}");
+                assert!(
+                    close(c[k], expected[k], 1e-12),
+                    "a/b {a_over_b} nu {nu}: {c:?}"
+                );
             }
         }
     }
@@ -189,10 +214,22 @@ mod tests {
 
     #[test]
     fn outside_table_is_an_error() {
-        assert!(matches!(kalker_coefficients(0.05, 0.3), Err(ContactError::OutOfTable(_))));
-        assert!(matches!(kalker_coefficients(11.0, 0.3), Err(ContactError::OutOfTable(_))));
-        assert!(matches!(kalker_coefficients(1.0, 0.6), Err(ContactError::OutOfTable(_))));
-        assert!(matches!(kalker_coefficients(1.0, -0.1), Err(ContactError::OutOfTable(_))));
+        assert!(matches!(
+            kalker_coefficients(0.05, 0.3),
+            Err(ContactError::OutOfTable(_))
+        ));
+        assert!(matches!(
+            kalker_coefficients(11.0, 0.3),
+            Err(ContactError::OutOfTable(_))
+        ));
+        assert!(matches!(
+            kalker_coefficients(1.0, 0.6),
+            Err(ContactError::OutOfTable(_))
+        ));
+        assert!(matches!(
+            kalker_coefficients(1.0, -0.1),
+            Err(ContactError::OutOfTable(_))
+        ));
         assert!(kalker_coefficients(f64::NAN, 0.3).is_err());
     }
 

@@ -38,7 +38,12 @@ pub struct WheelState {
 impl WheelState {
     /// From plain arrays, as a model's sensor gives them (model-api `SensorKinematics`):
     /// `rotation` row-major, its columns the wheel axes in the ground frame.
-    pub fn from_arrays(position: [f64; 3], rotation: [f64; 9], velocity: [f64; 3], angular_velocity: [f64; 3]) -> Self {
+    pub fn from_arrays(
+        position: [f64; 3],
+        rotation: [f64; 9],
+        velocity: [f64; 3],
+        angular_velocity: [f64; 3],
+    ) -> Self {
         WheelState {
             position: Vector3::from(position),
             rotation: Matrix3::from_row_slice(&rotation),
@@ -86,7 +91,12 @@ pub struct TreadKinematics {
 }
 
 /// Tread contact kinematics of a wheel of rolling radius `wheel_radius` on the `side` rail.
-pub fn tread_kinematics(wheel: &WheelState, wheel_radius: f64, track: &Track, side: Side) -> TreadKinematics {
+pub fn tread_kinematics(
+    wheel: &WheelState,
+    wheel_radius: f64,
+    track: &Track,
+    side: Side,
+) -> TreadKinematics {
     let axle = wheel.axle();
     // Two passes: the second evaluates the rail at the contact point's own arc length.
     let mut s = track.project(&wheel.position).s;
@@ -104,18 +114,27 @@ pub fn tread_kinematics(wheel: &WheelState, wheel_radius: f64, track: &Track, si
         let d = wheel.position - head_centre;
         let along_normal = d.dot(&normal);
         let in_plane = d - along_normal * normal;
-        let gram = Matrix2::new(1.0, tangent.dot(&axle), tangent.dot(&axle), axle.norm_squared());
+        let gram = Matrix2::new(
+            1.0,
+            tangent.dot(&axle),
+            tangent.dot(&axle),
+            axle.norm_squared(),
+        );
         let rhs = Vector2::new(in_plane.dot(&tangent), in_plane.dot(&axle));
         let [along_rail, along_axle] = gram.lu().solve(&rhs).map_or([0.0, 0.0], |v| [v.x, v.y]);
         let point = wheel.position - along_axle * axle - wheel_radius * normal;
-        let rail_point = head_centre + along_rail * tangent + track.rail_profile.head_radius * normal;
+        let rail_point =
+            head_centre + along_rail * tangent + track.rail_profile.head_radius * normal;
         let normal_gap = along_normal - wheel_radius - track.rail_profile.head_radius;
         result = Some((point, rail_point, normal, normal_gap, s));
         s = track.project(&rail_point).s;
     }
     let (point, rail_point, normal, normal_gap, s) = result.expect("two passes ran");
     let mut longitudinal = axle.cross(&normal).normalize();
-    let mut rolling_speed = wheel.angular_velocity.cross(&(wheel.position - point)).dot(&longitudinal);
+    let mut rolling_speed = wheel
+        .angular_velocity
+        .cross(&(wheel.position - point))
+        .dot(&longitudinal);
     // Roll forwards in the contact frame: turn it half about the normal when rolling backwards.
     if rolling_speed < 0.0 {
         longitudinal = -longitudinal;
@@ -126,7 +145,12 @@ pub fn tread_kinematics(wheel: &WheelState, wheel_radius: f64, track: &Track, si
     let normal_angular_velocity = wheel.angular_velocity.dot(&normal);
     let reference = rolling_speed.hypot(CREEPAGE_REGULARISATION_SPEED);
     TreadKinematics {
-        frame: ContactFrame { point, longitudinal, lateral, normal },
+        frame: ContactFrame {
+            point,
+            longitudinal,
+            lateral,
+            normal,
+        },
         rail_point,
         s,
         normal_gap,
@@ -163,13 +187,19 @@ pub(crate) mod tests {
     ) -> WheelState {
         let frame = track.frame(s);
         let crown = track.rail_crown(s, side);
-        let rotation = Rotation3::from_axis_angle(&Vector3::z_axis(), frame.heading + yaw).into_inner();
+        let rotation =
+            Rotation3::from_axis_angle(&Vector3::z_axis(), frame.heading + yaw).into_inner();
         let forward = rotation.column(0).into_owned();
         let axle = rotation.column(1).into_owned();
         let centre = crown + r0 * Vector3::z();
         // Pure rolling: v_C + omega x (P - C) = 0 with P - C = -r0 z gives omega = (speed / r0) y.
         let omega = (speed / r0) * axle + extra_omega;
-        WheelState { position: centre, rotation, velocity: speed * forward + slip, angular_velocity: omega }
+        WheelState {
+            position: centre,
+            rotation,
+            velocity: speed * forward + slip,
+            angular_velocity: omega,
+        }
     }
 
     #[test]
@@ -177,7 +207,16 @@ pub(crate) mod tests {
         let track = Track::study();
         for s in [3.0, 10.0, 40.0] {
             for side in [Side::Left, Side::Right] {
-                let w = wheel_on_rail(&track, side, s, 0.32, 0.0, 7.0, Vector3::zeros(), Vector3::zeros());
+                let w = wheel_on_rail(
+                    &track,
+                    side,
+                    s,
+                    0.32,
+                    0.0,
+                    7.0,
+                    Vector3::zeros(),
+                    Vector3::zeros(),
+                );
                 let k = tread_kinematics(&w, 0.32, &track, side);
                 assert!(k.normal_gap.abs() < 1e-9, "gap {}", k.normal_gap);
                 assert!(k.creepage.longitudinal.abs() < 1e-12 && k.creepage.lateral.abs() < 1e-12);
@@ -215,7 +254,16 @@ pub(crate) mod tests {
         let s = 2.0;
         let frame = track.frame(s);
         let r0 = 0.32;
-        let mut w = wheel_on_rail(&track, Side::Left, s, r0, psi, 7.0, Vector3::zeros(), Vector3::zeros());
+        let mut w = wheel_on_rail(
+            &track,
+            Side::Left,
+            s,
+            r0,
+            psi,
+            7.0,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
         // The centre moves along the track, not along the wheel's heading.
         w.velocity = 7.0 * frame.tangent;
         // Spin about the axle so that the longitudinal creepage vanishes: omega r0 = V cos psi.
@@ -224,6 +272,10 @@ pub(crate) mod tests {
         let v = 7.0 * psi.cos();
         let reference = v.hypot(CREEPAGE_REGULARISATION_SPEED);
         assert!(k.creepage.longitudinal.abs() < 1e-9);
-        assert!((k.creepage.lateral - (-7.0 * psi.sin() / reference)).abs() < 1e-9, "{:?}", k.creepage);
+        assert!(
+            (k.creepage.lateral - (-7.0 * psi.sin() / reference)).abs() < 1e-9,
+            "{:?}",
+            k.creepage
+        );
     }
 }

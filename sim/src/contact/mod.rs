@@ -22,8 +22,8 @@ pub use hertz::{ContactEllipse, HertzMethod, RelativeCurvature};
 pub use kalker::{KalkerCoefficients, kalker_coefficients};
 pub use kinematics::{ContactFrame, TreadKinematics, WheelState};
 pub use wheel::{
-    ForceAtPoint, TreadContact, WheelContact, WheelGeometry, WheelRailModel, WheelSide, evaluate_wheel,
-    tread_forces, tread_patch,
+    ForceAtPoint, TreadContact, WheelContact, WheelGeometry, WheelRailModel, WheelSide,
+    evaluate_wheel, tread_forces, tread_patch,
 };
 
 use std::fmt;
@@ -47,17 +47,27 @@ pub struct Material {
 impl Material {
     pub fn new(young_modulus: f64, poisson_ratio: f64) -> Result<Self, ContactError> {
         if !(young_modulus.is_finite() && young_modulus > 0.0) {
-            return Err(ContactError::InvalidInput(format!("Young's modulus must be positive, got {young_modulus} Pa")));
+            return Err(ContactError::InvalidInput(format!(
+                "Young's modulus must be positive, got {young_modulus} Pa"
+            )));
         }
         if !(poisson_ratio.is_finite() && (0.0..0.5).contains(&poisson_ratio)) {
-            return Err(ContactError::InvalidInput(format!("Poisson's ratio must lie in [0, 0.5), got {poisson_ratio}")));
+            return Err(ContactError::InvalidInput(format!(
+                "Poisson's ratio must lie in [0, 0.5), got {poisson_ratio}"
+            )));
         }
-        Ok(Material { young_modulus, poisson_ratio })
+        Ok(Material {
+            young_modulus,
+            poisson_ratio,
+        })
     }
 
     /// Steel with the project's defaults (physics.md 5.3: E = 2.1e11 Pa, nu = 0.3).
     pub fn steel() -> Self {
-        Material { young_modulus: STEEL_YOUNG_MODULUS, poisson_ratio: STEEL_POISSON_RATIO }
+        Material {
+            young_modulus: STEEL_YOUNG_MODULUS,
+            poisson_ratio: STEEL_POISSON_RATIO,
+        }
     }
 
     /// G = E / (2 (1 + nu)); for the defaults 8.08e10 Pa (physics.md 5.3 rounds to 8.1e10). It is
@@ -100,11 +110,19 @@ mod tests {
     fn embedded_tables_match_shared_reference() {
         let shared = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/");
         for (name, embedded) in [
-            ("kalker_coefficients.csv", include_str!("data/kalker_coefficients.csv")),
-            ("hertz_coefficients.csv", include_str!("data/hertz_coefficients.csv")),
+            (
+                "kalker_coefficients.csv",
+                include_str!("data/kalker_coefficients.csv"),
+            ),
+            (
+                "hertz_coefficients.csv",
+                include_str!("data/hertz_coefficients.csv"),
+            ),
         ] {
             match std::fs::read_to_string(format!("{shared}{name}")) {
-                Ok(reference) => assert_eq!(reference, embedded, "{name} differs from shared/reference"),
+                Ok(reference) => {
+                    assert_eq!(reference, embedded, "{name} differs from shared/reference")
+                }
                 Err(_) => eprintln!("shared/reference/{name} not found; comparison skipped"),
             }
         }

@@ -3,7 +3,9 @@
 
 use super::creep::{self, ContactPatch, CreepForces, CreepModel, Creepage};
 use super::fastsim::{FastsimSettings, fastsim};
-use super::flange::{FlangeContact, FlangeFace, FlangeParameters, GrooveParameters, flange_contact};
+use super::flange::{
+    FlangeContact, FlangeFace, FlangeParameters, GrooveParameters, flange_contact,
+};
 use super::hertz::{ContactEllipse, HertzMethod, RelativeCurvature, contact_ellipse};
 use super::kalker::{KalkerCoefficients, kalker_coefficients};
 use super::kinematics::{TreadKinematics, WheelState, tread_kinematics};
@@ -98,17 +100,32 @@ impl WheelContact {
     /// Tread (tangential + spin), flange and groove loads, ready for `J^T F`; the groove entry is
     /// zero when the rail has no groove.
     pub fn applied_loads(&self) -> [ForceAtPoint; 3] {
-        let at = |c: &FlangeContact| ForceAtPoint { point: c.point, force: c.force, moment: Vector3::zeros() };
-        [self.tread.applied, at(&self.flange), self.groove.as_ref().map(at).unwrap_or_default()]
+        let at = |c: &FlangeContact| ForceAtPoint {
+            point: c.point,
+            force: c.force,
+            moment: Vector3::zeros(),
+        };
+        [
+            self.tread.applied,
+            at(&self.flange),
+            self.groove.as_ref().map(at).unwrap_or_default(),
+        ]
     }
 }
 
 /// The tangential law chosen in `model`, for a patch and a creepage; returns the forces and u.
-pub fn tread_forces(model: &WheelRailModel, patch: &ContactPatch, creepage: Creepage) -> (CreepForces, f64) {
+pub fn tread_forces(
+    model: &WheelRailModel,
+    patch: &ContactPatch,
+    creepage: Creepage,
+) -> (CreepForces, f64) {
     match model.creep_model {
         CreepModel::Linear => {
             let f = creep::linear_forces(patch, creepage);
-            (f, f.tangential_magnitude() / (patch.friction * patch.normal_load))
+            (
+                f,
+                f.tangential_magnitude() / (patch.friction * patch.normal_load),
+            )
         }
         CreepModel::Saturated => {
             let s = creep::white_garg_dukkipati(patch, creepage);
@@ -120,7 +137,10 @@ pub fn tread_forces(model: &WheelRailModel, patch: &ContactPatch, creepage: Cree
         }
         CreepModel::Fastsim => {
             let linear = creep::linear_forces(patch, creepage);
-            (fastsim(patch, creepage, &model.fastsim), linear.tangential_magnitude() / (patch.friction * patch.normal_load))
+            (
+                fastsim(patch, creepage, &model.fastsim),
+                linear.tangential_magnitude() / (patch.friction * patch.normal_load),
+            )
         }
     }
 }
@@ -132,7 +152,11 @@ pub fn tread_patch(
     rail_head_radius: f64,
     normal_load: f64,
 ) -> Result<ContactPatch, ContactError> {
-    if !(wheel_radius.is_finite() && wheel_radius > 0.0 && rail_head_radius.is_finite() && rail_head_radius > 0.0) {
+    if !(wheel_radius.is_finite()
+        && wheel_radius > 0.0
+        && rail_head_radius.is_finite()
+        && rail_head_radius > 0.0)
+    {
         return Err(ContactError::InvalidInput(format!(
             "radii must be positive: wheel {wheel_radius} m, rail head {rail_head_radius} m"
         )));
@@ -159,7 +183,9 @@ pub fn evaluate_wheel(
     normal_load: f64,
 ) -> Result<WheelContact, ContactError> {
     if !normal_load.is_finite() {
-        return Err(ContactError::InvalidInput(format!("normal load must be finite, got {normal_load}")));
+        return Err(ContactError::InvalidInput(format!(
+            "normal load must be finite, got {normal_load}"
+        )));
     }
     let kinematics = tread_kinematics(wheel, geometry.rolling_radius, track, geometry.side);
     let mut tread = TreadContact {
@@ -168,10 +194,18 @@ pub fn evaluate_wheel(
         coefficients: None,
         forces: CreepForces::default(),
         u: 0.0,
-        applied: ForceAtPoint { point: kinematics.frame.point, ..Default::default() },
+        applied: ForceAtPoint {
+            point: kinematics.frame.point,
+            ..Default::default()
+        },
     };
     if normal_load > 0.0 {
-        let patch = tread_patch(model, geometry.rolling_radius, track.rail_profile.head_radius, normal_load)?;
+        let patch = tread_patch(
+            model,
+            geometry.rolling_radius,
+            track.rail_profile.head_radius,
+            normal_load,
+        )?;
         let (forces, u) = tread_forces(model, &patch, kinematics.creepage);
         let frame = &kinematics.frame;
         tread.ellipse = Some(patch.ellipse);
@@ -183,11 +217,31 @@ pub fn evaluate_wheel(
     }
     let default_groove = GrooveParameters::default();
     let groove_parameters = geometry.groove.as_ref().unwrap_or(&default_groove);
-    let flange = flange_contact(wheel, geometry.rolling_radius, track, geometry.side, FlangeFace::Gauge, &geometry.flange, groove_parameters);
+    let flange = flange_contact(
+        wheel,
+        geometry.rolling_radius,
+        track,
+        geometry.side,
+        FlangeFace::Gauge,
+        &geometry.flange,
+        groove_parameters,
+    );
     let groove = geometry.groove.map(|g| {
-        flange_contact(wheel, geometry.rolling_radius, track, geometry.side, FlangeFace::Groove, &geometry.flange, &g)
+        flange_contact(
+            wheel,
+            geometry.rolling_radius,
+            track,
+            geometry.side,
+            FlangeFace::Groove,
+            &geometry.flange,
+            &g,
+        )
     });
-    Ok(WheelContact { tread, flange, groove })
+    Ok(WheelContact {
+        tread,
+        flange,
+        groove,
+    })
 }
 
 #[cfg(test)]
@@ -202,10 +256,27 @@ mod tests {
         let frame = track.frame(s);
         // A right (outer) wheel sliding 0.014 m/s forward and 0.021 m/s left: xi = (2e-3, 3e-3).
         let slip = 0.014 * frame.tangent + 0.021 * frame.lateral;
-        let wheel = wheel_on_rail(&track, WheelSide::Right, s, 0.32, 0.0, 7.0, slip, Vector3::zeros());
+        let wheel = wheel_on_rail(
+            &track,
+            WheelSide::Right,
+            s,
+            0.32,
+            0.0,
+            7.0,
+            slip,
+            Vector3::zeros(),
+        );
         let geometry = WheelGeometry::study(0.32, WheelSide::Right);
-        for creep_model in [CreepModel::Linear, CreepModel::Saturated, CreepModel::ShenHedrickElkins, CreepModel::Fastsim] {
-            let model = WheelRailModel { creep_model, ..Default::default() };
+        for creep_model in [
+            CreepModel::Linear,
+            CreepModel::Saturated,
+            CreepModel::ShenHedrickElkins,
+            CreepModel::Fastsim,
+        ] {
+            let model = WheelRailModel {
+                creep_model,
+                ..Default::default()
+            };
             let c = evaluate_wheel(&model, &geometry, &track, &wheel, 30e3).unwrap();
             // Tread: Hertz ellipse of the 0.64 m wheel on the 0.2 m head at 30 kN
             // (reference/hertz_worked_examples.csv, COMPUTED row: a = 4.2758, b = 3.1267 mm).

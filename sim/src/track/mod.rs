@@ -44,7 +44,10 @@ pub struct RailProfile {
 impl RailProfile {
     /// The study's rail head (physics.md 5.2).
     pub fn study() -> Self {
-        RailProfile { head_radius: STUDY_RAIL_HEAD_RADIUS, gauge_face_to_crown: GAUGE_FACE_TO_CROWN }
+        RailProfile {
+            head_radius: STUDY_RAIL_HEAD_RADIUS,
+            gauge_face_to_crown: GAUGE_FACE_TO_CROWN,
+        }
     }
 }
 
@@ -70,9 +73,14 @@ impl Side {
 pub enum SegmentKind {
     Straight,
     /// Curvature linear in arc length from `start_curvature` to `end_curvature` (1/m).
-    Transition { start_curvature: f64, end_curvature: f64 },
+    Transition {
+        start_curvature: f64,
+        end_curvature: f64,
+    },
     /// Constant curvature (1/m): `1/radius` to the left, `-1/radius` to the right.
-    Arc { curvature: f64 },
+    Arc {
+        curvature: f64,
+    },
 }
 
 /// One segment of the centre line, with its start pose (filled in by the builder).
@@ -91,9 +99,10 @@ impl Segment {
         match self.kind {
             SegmentKind::Straight => 0.0,
             SegmentKind::Arc { curvature } => curvature,
-            SegmentKind::Transition { start_curvature, end_curvature } => {
-                start_curvature + (end_curvature - start_curvature) * sigma / self.length
-            }
+            SegmentKind::Transition {
+                start_curvature,
+                end_curvature,
+            } => start_curvature + (end_curvature - start_curvature) * sigma / self.length,
         }
     }
 
@@ -101,7 +110,10 @@ impl Segment {
         match self.kind {
             SegmentKind::Straight => self.start_heading,
             SegmentKind::Arc { curvature } => self.start_heading + curvature * sigma,
-            SegmentKind::Transition { start_curvature, end_curvature } => {
+            SegmentKind::Transition {
+                start_curvature,
+                end_curvature,
+            } => {
                 self.start_heading
                     + start_curvature * sigma
                     + 0.5 * (end_curvature - start_curvature) * sigma * sigma / self.length
@@ -113,14 +125,17 @@ impl Segment {
     fn position_at(&self, sigma: f64) -> Vector2<f64> {
         let theta0 = self.start_heading;
         match self.kind {
-            SegmentKind::Straight => self.start_position + sigma * Vector2::new(theta0.cos(), theta0.sin()),
+            SegmentKind::Straight => {
+                self.start_position + sigma * Vector2::new(theta0.cos(), theta0.sin())
+            }
             SegmentKind::Arc { curvature } if curvature.abs() < 1e-12 => {
                 self.start_position + sigma * Vector2::new(theta0.cos(), theta0.sin())
             }
             SegmentKind::Arc { curvature } => {
                 let theta = theta0 + curvature * sigma;
                 self.start_position
-                    + Vector2::new(theta.sin() - theta0.sin(), theta0.cos() - theta.cos()) / curvature
+                    + Vector2::new(theta.sin() - theta0.sin(), theta0.cos() - theta.cos())
+                        / curvature
             }
             SegmentKind::Transition { .. } => self.start_position + self.integrate_tangent(sigma),
         }
@@ -129,7 +144,10 @@ impl Segment {
     /// Integral of (cos theta, sin theta) from 0 to sigma, Gauss-Legendre per panel.
     fn integrate_tangent(&self, sigma: f64) -> Vector2<f64> {
         // Heading change rate bound over [0, sigma] sets the panel count (<= 0.1 rad per panel).
-        let max_curvature = self.curvature_at(0.0).abs().max(self.curvature_at(sigma).abs());
+        let max_curvature = self
+            .curvature_at(0.0)
+            .abs()
+            .max(self.curvature_at(sigma).abs());
         let panels = ((max_curvature * sigma.abs() / 0.1).ceil() as usize).clamp(1, 10_000);
         let h = sigma / panels as f64;
         let mut sum = Vector2::zeros();
@@ -211,7 +229,10 @@ pub struct TrackBuilder {
 
 impl TrackBuilder {
     fn push(mut self, kind: SegmentKind, length: f64) -> Self {
-        assert!(length.is_finite() && length > 0.0, "segment length must be positive");
+        assert!(
+            length.is_finite() && length > 0.0,
+            "segment length must be positive"
+        );
         let start_s = self.track.length();
         let segment = Segment {
             kind,
@@ -236,15 +257,29 @@ impl TrackBuilder {
     pub fn transition(self, length: f64, radius: f64, side: Side) -> Self {
         let start_curvature = self.end_curvature;
         let end_curvature = side.sign() / radius;
-        self.push(SegmentKind::Transition { start_curvature, end_curvature }, length)
+        self.push(
+            SegmentKind::Transition {
+                start_curvature,
+                end_curvature,
+            },
+            length,
+        )
     }
 
     pub fn arc(self, length: f64, radius: f64, side: Side) -> Self {
-        self.push(SegmentKind::Arc { curvature: side.sign() / radius }, length)
+        self.push(
+            SegmentKind::Arc {
+                curvature: side.sign() / radius,
+            },
+            length,
+        )
     }
 
     pub fn build(self) -> Track {
-        assert!(!self.track.segments.is_empty(), "a track needs at least one segment");
+        assert!(
+            !self.track.segments.is_empty(),
+            "a track needs at least one segment"
+        );
         self.track
     }
 }
@@ -253,7 +288,12 @@ impl Track {
     /// Start a track at the origin heading along x.
     pub fn builder(gauge: f64, rail_profile: RailProfile) -> TrackBuilder {
         TrackBuilder {
-            track: Track { segments: Vec::new(), gauge, rail_profile, cant: 0.0 },
+            track: Track {
+                segments: Vec::new(),
+                gauge,
+                rail_profile,
+                cant: 0.0,
+            },
             end_position: Vector2::zeros(),
             end_heading: 0.0,
             end_curvature: 0.0,
@@ -281,7 +321,9 @@ impl Track {
 
     /// The segment that holds `s` (the first one before the start, the last after the end).
     fn segment_at(&self, s: f64) -> &Segment {
-        let index = self.segments.partition_point(|seg| seg.start_s + seg.length <= s);
+        let index = self
+            .segments
+            .partition_point(|seg| seg.start_s + seg.length <= s);
         &self.segments[index.min(self.segments.len() - 1)]
     }
 
@@ -289,7 +331,10 @@ impl Track {
     fn local(&self, s: f64) -> (Segment, f64) {
         let first = &self.segments[0];
         if s < 0.0 {
-            let straight = Segment { kind: SegmentKind::Straight, ..*first };
+            let straight = Segment {
+                kind: SegmentKind::Straight,
+                ..*first
+            };
             return (straight, s);
         }
         let seg = self.segment_at(s);
@@ -298,7 +343,9 @@ impl Track {
             if let SegmentKind::Transition { end_curvature, .. } = seg.kind {
                 // Past the end of a final transition: continue at its end curvature.
                 let end = Segment {
-                    kind: SegmentKind::Arc { curvature: end_curvature },
+                    kind: SegmentKind::Arc {
+                        curvature: end_curvature,
+                    },
                     length: f64::INFINITY,
                     start_s: seg.start_s + seg.length,
                     start_position: seg.position_at(seg.length),
@@ -363,7 +410,8 @@ impl Track {
     /// The centre of a rail's head circle at `s` (one head radius below the crown).
     pub fn rail_head_centre(&self, s: f64, side: Side) -> Vector3<f64> {
         let frame = self.frame(s);
-        frame.position + self.rail_crown_offset(side) * frame.lateral - self.rail_profile.head_radius * frame.up
+        frame.position + self.rail_crown_offset(side) * frame.lateral
+            - self.rail_profile.head_radius * frame.up
     }
 
     /// Projection of a point onto the centre line: the arc length of the foot of the
@@ -381,7 +429,11 @@ impl Track {
         for (index, seg) in self.segments.iter().enumerate() {
             // The first and last segments are open towards their outer ends.
             let lower = if index == 0 { f64::NEG_INFINITY } else { 0.0 };
-            let upper = if index == last { seg.length + PROJECTION_END_EXTENSION } else { seg.length };
+            let upper = if index == last {
+                seg.length + PROJECTION_END_EXTENSION
+            } else {
+                seg.length
+            };
             let (start, sigma) = if index == 0 && seg.length.is_finite() {
                 // Before the start the track is a straight (see `local`): handled by the Newton
                 // or closed form below for sigma >= 0, and here for sigma < 0.
@@ -404,17 +456,27 @@ impl Track {
         }
         let frame = self.frame(best_s);
         let d = point - frame.position;
-        TrackCoordinates { s: best_s, lateral: d.dot(&frame.lateral), vertical: d.dot(&frame.up) }
+        TrackCoordinates {
+            s: best_s,
+            lateral: d.dot(&frame.lateral),
+            vertical: d.dot(&frame.up),
+        }
     }
 }
 
 /// Foot of the perpendicular from `point` on one segment, sigma clamped to [lower, upper].
 fn foot_on_segment(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) -> f64 {
-    let upper_newton = if upper.is_finite() { upper } else { lower.max(0.0) + seg.length.min(1e6) };
+    let upper_newton = if upper.is_finite() {
+        upper
+    } else {
+        lower.max(0.0) + seg.length.min(1e6)
+    };
     match seg.kind {
         SegmentKind::Straight => {
             let tangent = Vector2::new(seg.start_heading.cos(), seg.start_heading.sin());
-            (point - seg.start_position).dot(&tangent).clamp(lower, upper)
+            (point - seg.start_position)
+                .dot(&tangent)
+                .clamp(lower, upper)
         }
         SegmentKind::Arc { curvature } if curvature.abs() > 1e-12 => {
             // Angle of the point about the arc's centre, measured from the start radius.
@@ -429,7 +491,11 @@ fn foot_on_segment(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) 
             // keep the nearest foot (arcs longer than half a circle are then handled too).
             let turn = 2.0 * std::f64::consts::PI / curvature.abs();
             let base = angle / curvature;
-            let turns = if upper.is_finite() { (upper / turn).ceil() as i32 + 1 } else { 1 };
+            let turns = if upper.is_finite() {
+                (upper / turn).ceil() as i32 + 1
+            } else {
+                1
+            };
             let mut best = (f64::INFINITY, base.clamp(lower, upper));
             for k in -1..=turns {
                 let sigma = (base + k as f64 * turn).clamp(lower, upper);
@@ -465,7 +531,9 @@ fn foot_on_segment(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) 
                 }
                 let theta = seg.heading_at(sigma);
                 let offset = point - seg.position_at(sigma);
-                let slope = -1.0 + seg.curvature_at(sigma) * offset.dot(&Vector2::new(-theta.sin(), theta.cos()));
+                let slope = -1.0
+                    + seg.curvature_at(sigma)
+                        * offset.dot(&Vector2::new(-theta.sin(), theta.cos()));
                 let mut next = sigma - value / slope;
                 if !(next > lo && next < hi) || slope >= 0.0 {
                     next = 0.5 * (lo + hi);
@@ -522,7 +590,12 @@ mod tests {
             }
         }
         let p = track.position(STUDY_STRAIGHT_LENGTH + sigma);
-        assert!((p.x - (STUDY_STRAIGHT_LENGTH + x)).abs() < 1e-12, "{} vs {}", p.x, STUDY_STRAIGHT_LENGTH + x);
+        assert!(
+            (p.x - (STUDY_STRAIGHT_LENGTH + x)).abs() < 1e-12,
+            "{} vs {}",
+            p.x,
+            STUDY_STRAIGHT_LENGTH + x
+        );
         assert!((p.y - y).abs() < 1e-12, "{} vs {y}", p.y);
         // Sanity: y = L^2 / (6 R) to leading order = 0.1633 m.
         assert!((y - 49.0 / 300.0).abs() < 1e-4);
@@ -531,7 +604,10 @@ mod tests {
     #[test]
     fn continuity_across_joints() {
         let track = Track::study();
-        for joint in [STUDY_STRAIGHT_LENGTH, STUDY_STRAIGHT_LENGTH + STUDY_TRANSITION_LENGTH] {
+        for joint in [
+            STUDY_STRAIGHT_LENGTH,
+            STUDY_STRAIGHT_LENGTH + STUDY_TRANSITION_LENGTH,
+        ] {
             let eps = 1e-9;
             let (before, after) = (track.frame(joint - eps), track.frame(joint + eps));
             assert!((before.position - after.position).norm() < 2.0 * eps + 1e-12);
@@ -541,7 +617,10 @@ mod tests {
             assert!((before.curvature - after.curvature).abs() < 1e-10);
             // The segment's own end and the next segment's start agree.
             let segs = track.segments();
-            let i = segs.iter().position(|s| (s.start_s - joint).abs() < 1e-12).unwrap();
+            let i = segs
+                .iter()
+                .position(|s| (s.start_s - joint).abs() < 1e-12)
+                .unwrap();
             let end = segs[i - 1].position_at(segs[i - 1].length);
             assert!((end - segs[i].start_position).norm() < 1e-13);
         }
@@ -552,13 +631,23 @@ mod tests {
         let track = Track::study();
         // Through the straight, the clothoid and the 50 m arc, on and off the centre line,
         // beyond the rails (±0.75 m) and further out.
-        for &s in &[-2.0, 0.0, 3.3, 6.99, 7.0, 9.1, 13.999, 14.0, 20.0, 57.3, 100.0, 113.9] {
+        for &s in &[
+            -2.0, 0.0, 3.3, 6.99, 7.0, 9.1, 13.999, 14.0, 20.0, 57.3, 100.0, 113.9,
+        ] {
             for &offset in &[-2.0, -0.75, -0.01, 0.0, 0.3, 0.75, 2.5] {
                 let frame = track.frame(s);
                 let point = frame.position + offset * frame.lateral + 0.4 * frame.up;
                 let found = track.project(&point);
-                assert!((found.s - s).abs() < 1e-9, "s {s} offset {offset}: got s {}", found.s);
-                assert!((found.lateral - offset).abs() < 1e-9, "s {s}: lateral {}", found.lateral);
+                assert!(
+                    (found.s - s).abs() < 1e-9,
+                    "s {s} offset {offset}: got s {}",
+                    found.s
+                );
+                assert!(
+                    (found.lateral - offset).abs() < 1e-9,
+                    "s {s}: lateral {}",
+                    found.lateral
+                );
                 assert!((found.vertical - 0.4).abs() < 1e-12);
             }
         }
@@ -568,7 +657,10 @@ mod tests {
     fn rails_lie_at_the_gauge() {
         let track = Track::study();
         for s in [1.0, 10.0, 60.0] {
-            let (left, right) = (track.rail_crown(s, Side::Left), track.rail_crown(s, Side::Right));
+            let (left, right) = (
+                track.rail_crown(s, Side::Left),
+                track.rail_crown(s, Side::Right),
+            );
             let crowns = 0.5 * STANDARD_GAUGE + GAUGE_FACE_TO_CROWN;
             assert!(((left - right).norm() - 2.0 * crowns).abs() < 1e-12);
             assert!((track.project(&left).lateral - crowns).abs() < 1e-9);
