@@ -277,7 +277,9 @@ mod tests {
 
     /// Rows of reference/hertz_worked_examples.csv: (A 1/mm, B 1/mm, N, E N/mm^2, nu, a mm, b mm),
     /// `a`, `b` as printed by CONTACT (published rows) or by the independent solver (COMPUTED rows).
-    const WORKED_EXAMPLES: [(f64, f64, f64, f64, f64, f64, f64, f64); 7] = [
+    /// (A, B, N, E, nu, a, b, tolerance).
+    type WorkedExample = (f64, f64, f64, f64, f64, f64, f64, f64);
+    const WORKED_EXAMPLES: [WorkedExample; 7] = [
         // (A, B, N, E, nu, a, b, tolerance on a and b, relative)
         // CONTACT prints a, b to 3-4 digits; its inputs are printed to 4 digits: 0.1 %.
         (0.0008464, 0.002406, 82000.0, 209920.0, 0.28, 8.0, 4.0, 1e-3),

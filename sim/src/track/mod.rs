@@ -170,10 +170,10 @@ pub const PROJECTION_END_EXTENSION: f64 = 20.0;
 const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
     (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (-0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
-    (-0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
-    (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+    (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
     (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
     (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
 ];
@@ -339,20 +339,20 @@ impl Track {
         }
         let seg = self.segment_at(s);
         let sigma = s - seg.start_s;
-        if sigma > seg.length {
-            if let SegmentKind::Transition { end_curvature, .. } = seg.kind {
-                // Past the end of a final transition: continue at its end curvature.
-                let end = Segment {
-                    kind: SegmentKind::Arc {
-                        curvature: end_curvature,
-                    },
-                    length: f64::INFINITY,
-                    start_s: seg.start_s + seg.length,
-                    start_position: seg.position_at(seg.length),
-                    start_heading: seg.heading_at(seg.length),
-                };
-                return (end, sigma - seg.length);
-            }
+        if sigma > seg.length
+            && let SegmentKind::Transition { end_curvature, .. } = seg.kind
+        {
+            // Past the end of a final transition: continue at its end curvature.
+            let end = Segment {
+                kind: SegmentKind::Arc {
+                    curvature: end_curvature,
+                },
+                length: f64::INFINITY,
+                start_s: seg.start_s + seg.length,
+                start_position: seg.position_at(seg.length),
+                start_heading: seg.heading_at(seg.length),
+            };
+            return (end, sigma - seg.length);
         }
         (*seg, sigma)
     }
