@@ -208,3 +208,31 @@ fn generation_is_deterministic_and_matches_the_build() {
         assert_eq!(first, built, "{name}: the compiled code is not what the generator produces now");
     }
 }
+
+#[test]
+fn elastic_forces_are_the_gradient_of_the_elastic_energy() {
+    // At rest (q' = 0 and driven rates 0) dampers do nothing, so Q = -dV_elastic/dq, with V
+    // computed independently (codegen::formalism::energy) and differentiated numerically.
+    let h = 1e-6;
+    for name in generated::names() {
+        let (model, numeric, _) = engines(name);
+        let nq = model.info().nq();
+        let mut rng = Rng(21);
+        for _ in 0..10 {
+            let mut s = State::random(model.as_ref(), &mut rng);
+            s.qd.iter_mut().for_each(|v| *v = 0.0);
+            s.driven.iter_mut().for_each(|d| *d = [d[0], 0.0, 0.0]);
+            let mut q_forces = vec![0.0; nq];
+            model.forces(&s.inputs(), &mut q_forces);
+            let elastic = |q: &[f64]| numeric.energy(&Inputs { q, ..s.inputs() }).elastic;
+            let scale = q_forces.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+            for i in 0..nq {
+                let (mut qp, mut qm) = (s.q.clone(), s.q.clone());
+                qp[i] += h;
+                qm[i] -= h;
+                let gradient = (elastic(&qp) - elastic(&qm)) / (2.0 * h);
+                assert!((q_forces[i] + gradient).abs() < 1e-6 * scale, "{name}: Q[{i}] = {} but -dV/dq = {}", q_forces[i], -gradient);
+            }
+        }
+    }
+}

@@ -8,8 +8,7 @@ use sim::integrate::{Dopri5, Integrator};
 
 fn total_energy(numeric: &NumericModel, y: &[f64], params: &[f64]) -> f64 {
     let n = y.len() / 2;
-    let (k, v) = numeric.energy(&Inputs { q: &y[..n], qd: &y[n..], driven: &[], t: 0.0, params });
-    k + v
+    numeric.energy(&Inputs { q: &y[..n], qd: &y[n..], driven: &[], t: 0.0, params }).total()
 }
 
 fn energy_drift(name: &str, q0: &[f64], qd0: &[f64]) -> f64 {

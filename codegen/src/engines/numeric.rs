@@ -73,8 +73,8 @@ impl Dynamics for NumericModel {
 }
 
 impl NumericModel {
-    /// (kinetic, potential) mechanical energy at a state (gravity and springs).
-    pub fn energy(&self, x: &Inputs) -> (f64, f64) {
+    /// Mechanical energy at a state: kinetic, gravitational, elastic.
+    pub fn energy(&self, x: &Inputs) -> crate::formalism::energy::Energy<f64> {
         let [q, qd, qdd] = slot_arrays(x);
         let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
         self.with_mechanism(x.params, |mech| crate::formalism::energy::energy(&self.model, mech, jv))

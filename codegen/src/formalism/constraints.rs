@@ -10,7 +10,7 @@ use super::dynamics::JointValues;
 use super::kinematics::{mounted, point_jacobian, world_frames, WorldFrame};
 use super::mechanism::Mechanism;
 use super::real::Real;
-use super::spatial::{Mat3, Vec3};
+use super::spatial::Vec3;
 use model_spec::{Constraint, Model};
 
 /// Constraint values, flattened like `model_api::ConstraintEval`.
@@ -141,30 +141,21 @@ fn cut<S: Real>(p: &Pair<S>, components: &[bool; 6], nq: usize, out: &mut Constr
     let w = rb.tr_mul_vec(omega);
     let w_t = rb.tr_mul_vec(p.b_t.angular_velocity.sub(p.a_t.angular_velocity));
     let w_dot = rb.tr_mul_vec(p.b.angular_acceleration.sub(p.a.angular_acceleration).sub(p.b.angular_velocity.cross(omega)));
-    let phi = vee_skew(&rel);
-    // phi' = A w, column k of A = vee_skew(R [e_k]x)
-    let unit = |k: usize| Vec3([0, 1, 2].map(|i| if i == k { S::one() } else { S::zero() }));
-    let a_cols: Vec<Vec3<S>> = (0..3).map(|k| vee_skew(&rel.mul(&unit(k).skew()))).collect();
-    let a_times = |v: Vec3<S>| a_cols[0].scale(v.0[0]).add(a_cols[1].scale(v.0[1])).add(a_cols[2].scale(v.0[2]));
+    let phi = rel.vee_skew();
+    let rate = rel.vee_skew_rate(); // phi' = A w
     let ang: Vec<Vec<S>> = (3..6).map(|i| p.relative_row(i, nq)).collect();
     // J_w = Rb^T (J_b,ang - J_a,ang); phi_q = A J_w
     let j_w: Vec<Vec<S>> = (0..3).map(|i| (0..nq).map(|c| rb.0[0][i] * ang[0][c] + rb.0[1][i] * ang[1][c] + rb.0[2][i] * ang[2][c]).collect()).collect();
     let wx = w.skew();
-    let phi_dd = vee_skew(&rel.mul(&wx.mul(&wx).add(&w_dot.skew())));
-    let phi_t = a_times(w_t);
+    let phi_dd = rel.mul(&wx.mul(&wx).add(&w_dot.skew())).vee_skew();
+    let phi_t = rate.mul_vec(w_t);
     for k in 0..3 {
         if components[3 + k] {
             out.phi.push(phi.0[k]);
-            out.phi_q.extend((0..nq).map(|c| a_cols[0].0[k] * j_w[0][c] + a_cols[1].0[k] * j_w[1][c] + a_cols[2].0[k] * j_w[2][c]));
+            let a = &rate.0[k];
+            out.phi_q.extend((0..nq).map(|c| a[0] * j_w[0][c] + a[1] * j_w[1][c] + a[2] * j_w[2][c]));
             out.phi_t.push(phi_t.0[k]);
             out.gamma.push(-phi_dd.0[k]);
         }
     }
-}
-
-/// (R32 - R23, R13 - R31, R21 - R12) / 2: the rotation vector of R to first order.
-fn vee_skew<S: Real>(r: &Mat3<S>) -> Vec3<S> {
-    let h = S::from_f64(0.5);
-    let m = &r.0;
-    Vec3([(m[2][1] - m[1][2]) * h, (m[0][2] - m[2][0]) * h, (m[1][0] - m[0][1]) * h])
 }

@@ -1,6 +1,6 @@
 //! Mechanical energy: kinetic, gravitational and elastic (the springs of the force elements).
-//! Used to check conservation; the bushing's rotational term is its small-angle potential,
-//! exact only to second order (its torque is the linear bushing of vehicle dynamics).
+//! Used to check conservation and that the force elements are the gradients of their
+//! potentials.
 use super::dynamics::{forward, JointValues};
 use super::kinematics::{mounted, world_frames};
 use super::mechanism::Mechanism;
@@ -8,24 +8,38 @@ use super::real::Real;
 use super::spatial::Vec3;
 use model_spec::{ForceElement, Model};
 
-/// (kinetic, potential) energy at a state.
-pub fn energy<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointValues<S>) -> (S, S) {
+/// Mechanical energy at a state, J.
+#[derive(Debug, Clone, Copy)]
+pub struct Energy<S> {
+    pub kinetic: S,
+    pub gravity: S,
+    /// Of the springs of the force elements.
+    pub elastic: S,
+}
+
+impl<S: Real> Energy<S> {
+    pub fn total(&self) -> S {
+        self.kinetic + self.gravity + self.elastic
+    }
+}
+
+pub fn energy<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointValues<S>) -> Energy<S> {
     let local = forward(mech, x, Vec3::zero());
     let world = world_frames(mech, x);
     let half = S::from_f64(0.5);
-    let (mut kinetic, mut potential) = (S::zero(), S::zero());
+    let (mut kinetic, mut gravity, mut elastic) = (S::zero(), S::zero(), S::zero());
     for (k, frame) in mech.frames.iter().enumerate() {
         let Some(mp) = &frame.mass else { continue };
         let (w, v) = (local[k].angular_velocity, local[k].velocity);
         let v_com = v.add(w.cross(mp.com));
         kinetic = kinetic + half * (mp.mass * v_com.dot(v_com) + w.dot(mp.inertia.mul_vec(w)));
         let p_com = world[k].origin.add(world[k].rotation.mul_vec(mp.com));
-        potential = potential - mp.mass * mech.gravity.dot(p_com);
+        gravity = gravity - mp.mass * mech.gravity.dot(p_com);
     }
     for element in &model.forces {
-        potential = potential + elastic_energy(element, mech, &world, x) * half;
+        elastic = elastic + elastic_energy(element, mech, &world, x) * half;
     }
-    (kinetic, potential)
+    Energy { kinetic, gravity, elastic }
 }
 
 /// Twice the elastic energy of one force element.
@@ -40,9 +54,7 @@ fn elastic_energy<S: Real>(element: &ForceElement, mech: &Mechanism<S>, world: &
         ForceElement::Bushing { a, b, stiffness, rotational_stiffness, .. } => {
             let (fa, fb) = (mounted(world, &mech.mount(a)), mounted(world, &mech.mount(b)));
             let d = fa.rotation.tr_mul_vec(fb.origin.sub(fa.origin));
-            let rel = fa.rotation.transpose().mul(&fb.rotation).0;
-            let half = S::from_f64(0.5);
-            let theta = [(rel[2][1] - rel[1][2]) * half, (rel[0][2] - rel[2][0]) * half, (rel[1][0] - rel[0][1]) * half];
+            let theta = fa.rotation.transpose().mul(&fb.rotation).vee_skew().0;
             (0..3).fold(S::zero(), |e, i| {
                 e + mech.lower(&stiffness[i]) * d.0[i] * d.0[i] + mech.lower(&rotational_stiffness[i]) * theta[i] * theta[i]
             })

@@ -52,26 +52,25 @@ pub fn generalized_forces<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointV
     q
 }
 
-/// Wrench on frame b of a linear bushing, in ground coordinates. Deflection: the position of
-/// b's origin in frame a, and the small rotation vector of b relative to a (the skew part of
-/// R_a^T R_b); rates: their exact time derivative for translation, the relative angular
-/// velocity in frame a for rotation. Gains: [k, c, k_rot, c_rot], each per axis of frame a.
+/// Wrench on frame b of a linear bushing, in ground coordinates, exactly conservative for
+/// its potential 1/2 (d^T K d + theta^T K_rot theta). Deflections: d, the position of b's origin
+/// in frame a; theta = vee(skew(R_a^T R_b)), the rotation vector of b relative to a to first
+/// order. Rates: their exact time derivatives, d' and theta' = A w (w the relative angular
+/// velocity in frame b). The torque is the generalised force of theta, tau_b = -A^T (K_rot
+/// theta + C_rot theta'), so the rotational part is the gradient of its potential at any angle
+/// (to first order it is the familiar -K_rot theta). Gains: [k, c, k_rot, c_rot] per axis.
 fn bushing_wrench<S: Real>(fa: &WorldFrame<S>, fb: &WorldFrame<S>, gains: [Vec3<S>; 4]) -> (Vec3<S>, Vec3<S>) {
     let [k, c, kr, cr] = gains;
-    let ra = &fa.rotation;
+    let (ra, rb) = (&fa.rotation, &fb.rotation);
     let d = ra.tr_mul_vec(fb.origin.sub(fa.origin));
     let wa = ra.tr_mul_vec(fa.angular_velocity);
     let d_rate = ra.tr_mul_vec(fb.velocity.sub(fa.velocity)).sub(wa.cross(d));
-    let rel: Mat3<S> = ra.transpose().mul(&fb.rotation);
-    let half = S::from_f64(0.5);
-    let theta = Vec3([
-        (rel.0[2][1] - rel.0[1][2]) * half,
-        (rel.0[0][2] - rel.0[2][0]) * half,
-        (rel.0[1][0] - rel.0[0][1]) * half,
-    ]);
-    let theta_rate = ra.tr_mul_vec(fb.angular_velocity.sub(fa.angular_velocity));
+    let rel: Mat3<S> = ra.transpose().mul(rb);
+    let theta = rel.vee_skew();
+    let rate = rel.vee_skew_rate();
+    let theta_rate = rate.mul_vec(rb.tr_mul_vec(fb.angular_velocity.sub(fa.angular_velocity)));
     let per_axis = |g: Vec3<S>, x: Vec3<S>, h: Vec3<S>, y: Vec3<S>| Vec3([0, 1, 2].map(|i| -(g.0[i] * x.0[i]) - h.0[i] * y.0[i]));
     let force = ra.mul_vec(per_axis(k, d, c, d_rate));
-    let torque = ra.mul_vec(per_axis(kr, theta, cr, theta_rate));
+    let torque = rb.mul_vec(rate.tr_mul_vec(per_axis(kr, theta, cr, theta_rate)));
     (force, torque)
 }

@@ -73,6 +73,18 @@ impl<S: Real> Mat3<S> {
     pub fn scale(&self, s: S) -> Self {
         Mat3(self.0.map(|r| r.map(|x| x * s)))
     }
+    /// (R32 - R23, R13 - R31, R21 - R12) / 2: the rotation vector of R to first order.
+    pub fn vee_skew(&self) -> Vec3<S> {
+        let (m, h) = (&self.0, S::from_f64(0.5));
+        Vec3([(m[2][1] - m[1][2]) * h, (m[0][2] - m[2][0]) * h, (m[1][0] - m[0][1]) * h])
+    }
+    /// A with d/dt vee_skew(R) = A w when R' = R [w]x (w in the rotated frame): its column k
+    /// is vee_skew(R [e_k]x), since vee_skew is linear.
+    pub fn vee_skew_rate(&self) -> Mat3<S> {
+        let unit = |k: usize| Vec3([0, 1, 2].map(|i| if i == k { S::one() } else { S::zero() }));
+        let cols: Vec<Vec3<S>> = (0..3).map(|k| self.mul(&unit(k).skew()).vee_skew()).collect();
+        Mat3([0, 1, 2].map(|i| [cols[0].0[i], cols[1].0[i], cols[2].0[i]]))
+    }
     /// Rotation by `angle` about a unit axis (Rodrigues). Elementary axes give the familiar
     /// sparse matrices because the expression graph drops the zero terms.
     pub fn rotation(axis: [f64; 3], angle: S) -> Self {
