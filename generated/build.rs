@@ -18,11 +18,24 @@ fn main() {
     fs::create_dir_all(out_dir.join("models")).expect("create OUT_DIR/models");
     for file in &files {
         let model = model_spec::load(file).unwrap_or_else(|d| fail(&d.to_string()));
-        let source = format!("model-spec/models/{}", file.file_name().unwrap().to_string_lossy());
+        let source = format!(
+            "model-spec/models/{}",
+            file.file_name().unwrap().to_string_lossy()
+        );
         let generated = codegen::generate(&model, &source);
-        write_if_changed(&out_dir.join("models").join(format!("{}.rs", generated.module)), &generated.code);
+        write_if_changed(
+            &out_dir
+                .join("models")
+                .join(format!("{}.rs", generated.module)),
+            &generated.code,
+        );
         let spec = file.canonicalize().unwrap_or(file.clone());
-        registry.push((generated.module, generated.type_name, model.name.clone(), spec.display().to_string()));
+        registry.push((
+            generated.module,
+            generated.type_name,
+            model.name.clone(),
+            spec.display().to_string(),
+        ));
     }
     write_if_changed(&out_dir.join("models.rs"), &registry_source(&registry));
 }
@@ -50,7 +63,7 @@ fn registry_source(models: &[(String, String, String, String)]) -> String {
         );
     }
     s += "/// Every compiled-in model: (name, spec file it was generated from, constructor).\n";
-    s += "pub static MODELS: &[(&str, &str, fn() -> Box<dyn Dynamics + Send + Sync>)] = &[\n";
+    s += "pub static MODELS: &[(&str, &str, Constructor)] = &[\n";
     for (_, ty, name, spec) in models {
         s += &format!("    ({name:?}, {spec:?}, || Box::new({ty}::default())),\n");
     }
@@ -60,7 +73,8 @@ fn registry_source(models: &[(String, String, String, String)]) -> String {
 
 fn write_if_changed(path: &Path, content: &str) {
     if fs::read_to_string(path).ok().as_deref() != Some(content) {
-        fs::write(path, content).unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", path.display())));
+        fs::write(path, content)
+            .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", path.display())));
     }
 }
 

@@ -1,7 +1,7 @@
 //! M, bias, and M with bias, per compiled-in model and per engine (generated, numeric,
 //! interpreted), measured in one run so the ratios are comparable.
-use benches::{engines, BenchState};
-use criterion::{criterion_group, criterion_main, Criterion};
+use benches::{BenchState, engines};
+use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn dynamics(c: &mut Criterion) {
@@ -12,8 +12,12 @@ fn dynamics(c: &mut Criterion) {
             let x = state.inputs();
             let n = model.info().nq();
             let (mut m, mut b) = (vec![0.0; n * n], vec![0.0; n]);
-            group.bench_function(format!("{engine}/mass_matrix"), |bench| bench.iter(|| model.mass_matrix(black_box(&x), &mut m)));
-            group.bench_function(format!("{engine}/bias"), |bench| bench.iter(|| model.bias(black_box(&x), &mut b)));
+            group.bench_function(format!("{engine}/mass_matrix"), |bench| {
+                bench.iter(|| model.mass_matrix(black_box(&x), &mut m))
+            });
+            group.bench_function(format!("{engine}/bias"), |bench| {
+                bench.iter(|| model.bias(black_box(&x), &mut b))
+            });
             group.bench_function(format!("{engine}/mass_matrix_and_bias"), |bench| {
                 bench.iter(|| model.mass_matrix_and_bias(black_box(&x), &mut m, &mut b))
             });

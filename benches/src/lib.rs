@@ -5,9 +5,13 @@ use model_api::Dynamics;
 
 /// The three engines of one compiled-in model.
 pub fn engines(name: &str) -> Vec<(&'static str, Box<dyn Dynamics>)> {
-    let spec = model_spec::load(generated::spec_path(name).expect("compiled-in").as_ref()).expect("spec loads");
+    let spec = model_spec::load(generated::spec_path(name).expect("compiled-in").as_ref())
+        .expect("spec loads");
     vec![
-        ("generated", generated::by_name(name).expect("compiled-in") as Box<dyn Dynamics>),
+        (
+            "generated",
+            generated::by_name(name).expect("compiled-in") as Box<dyn Dynamics>,
+        ),
         ("numeric", Box::new(NumericModel::new(spec.clone()))),
         ("interpreted", Box::new(InterpretedModel::new(&spec))),
     ]
@@ -33,6 +37,12 @@ impl BenchState {
         }
     }
     pub fn inputs(&self) -> model_api::Inputs<'_> {
-        model_api::Inputs { q: &self.q, qd: &self.qd, driven: &self.driven, t: 0.0, params: &self.params }
+        model_api::Inputs {
+            q: &self.q,
+            qd: &self.qd,
+            driven: &self.driven,
+            t: 0.0,
+            params: &self.params,
+        }
     }
 }

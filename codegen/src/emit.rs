@@ -31,7 +31,15 @@ impl fmt::Display for Stats {
         write!(
             f,
             "{:<22} {:>6} lines {:>6} add {:>6} mul {:>4} div {:>5} neg {:>4} trig {:>4} sqrt {:>4} other",
-            self.function, self.lines, self.additions, self.multiplications, self.divisions, self.negations, self.trig, self.sqrt, self.other
+            self.function,
+            self.lines,
+            self.additions,
+            self.multiplications,
+            self.divisions,
+            self.negations,
+            self.trig,
+            self.sqrt,
+            self.other
         )
     }
 }
@@ -56,39 +64,66 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
         let pairs = (0..nq).flat_map(|i| (0..=i).map(move |j| (i, j)));
         pairs.map(move |(i, j)| {
             let (ij, ji) = (index(i * nq + j), index(j * nq + i));
-            if i == j { vec![quote!(m[#ij])] } else { vec![quote!(m[#ij]), quote!(m[#ji])] }
+            if i == j {
+                vec![quote!(m[#ij])]
+            } else {
+                vec![quote!(m[#ij]), quote!(m[#ji])]
+            }
         })
     };
     let vec_targets = |name: &str, n: usize| {
         let id = format_ident!("{}", name);
-        (0..n).map(move |i| {
-            let i = index(i);
-            vec![quote!(#id[#i])]
-        }).collect::<Vec<_>>()
+        (0..n)
+            .map(move |i| {
+                let i = index(i);
+                vec![quote!(#id[#i])]
+            })
+            .collect::<Vec<_>>()
     };
     let sensor_targets: Vec<Vec<TokenStream>> = (0..eq.sensors.len())
         .flat_map(|s| (0..sensor_len).map(move |r| vec![sensor_target(s, r)]))
         .collect();
 
     let mut stats = Vec::new();
-    let mut function = |name: &str, outputs: Vec<Sym>, targets: Vec<Vec<TokenStream>>, prelude: TokenStream| {
-        let (body, st) = function_body(&eq.graph, name, &outputs, &targets);
-        stats.push(st);
-        quote! { #prelude #body }
-    };
+    let mut function =
+        |name: &str, outputs: Vec<Sym>, targets: Vec<Vec<TokenStream>>, prelude: TokenStream| {
+            let (body, st) = function_body(&eq.graph, name, &outputs, &targets);
+            stats.push(st);
+            quote! { #prelude #body }
+        };
     let m_pre = quote! { let m = &mut m[..NQ * NQ]; m.fill(0.0); };
     let b_pre = quote! { let bias = &mut bias[..NQ]; bias.fill(0.0); };
     let f_pre = quote! { let q_forces = &mut q_forces[..NQ]; q_forces.fill(0.0); };
     let s_pre = quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); s.acceleration_bias = [0.0; 6]; } };
 
-    let mass_body = function("mass_matrix", eq.mass_lower.clone(), mass_targets().collect(), m_pre.clone());
-    let bias_body = function("bias", eq.bias.clone(), vec_targets("bias", nq), b_pre.clone());
+    let mass_body = function(
+        "mass_matrix",
+        eq.mass_lower.clone(),
+        mass_targets().collect(),
+        m_pre.clone(),
+    );
+    let bias_body = function(
+        "bias",
+        eq.bias.clone(),
+        vec_targets("bias", nq),
+        b_pre.clone(),
+    );
     let mut both_out = eq.mass_lower.clone();
     both_out.extend(&eq.bias);
     let mut both_targets: Vec<_> = mass_targets().collect();
     both_targets.extend(vec_targets("bias", nq));
-    let both_body = function("mass_matrix_and_bias", both_out, both_targets, quote! { #m_pre #b_pre });
-    let forces_body = function("forces", eq.forces.clone(), vec_targets("q_forces", nq), f_pre);
+    let both_body = function(
+        "mass_matrix_and_bias",
+        both_out,
+        both_targets,
+        quote! { #m_pre #b_pre },
+    );
+    let forces_body = function(
+        "forces",
+        eq.forces.clone(),
+        vec_targets("q_forces", nq),
+        f_pre,
+    );
     let sensors_body = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
     let m_constraints = eq.constraints.phi.len();
     let constraint_items = if m_constraints == 0 {
@@ -105,11 +140,20 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
     };
 
     let name = &model.name;
-    let (ncoord, nd, np, ns) = (index(nq), index(info.driven.len()), index(info.parameters.len()), index(info.sensors.len()));
+    let (ncoord, nd, np, ns) = (
+        index(nq),
+        index(info.driven.len()),
+        index(info.parameters.len()),
+        index(info.sensors.len()),
+    );
     let coords = &info.coordinates;
     let driven = &info.driven;
     let sensors = &info.sensors;
-    let (pnames, pvalues): (Vec<&String>, Vec<Literal>) = info.parameters.iter().map(|(n, v)| (n, float_literal(*v))).unzip();
+    let (pnames, pvalues): (Vec<&String>, Vec<Literal>) = info
+        .parameters
+        .iter()
+        .map(|(n, v)| (n, float_literal(*v)))
+        .unzip();
     let bodies = index(info.bodies);
     let doc = format!("Equations of motion of the `{name}` model, generated from `{source}`.");
     let items = quote! {
@@ -165,13 +209,20 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
     for s in &mut stats {
         s.lines = count_lines(&code, &s.function);
     }
-    GeneratedSource { module: module_name(&model.name), type_name: ty.to_string(), code, stats }
+    GeneratedSource {
+        module: module_name(&model.name),
+        type_name: ty.to_string(),
+        code,
+        stats,
+    }
 }
 
 /// Lines of the function body named `name` in formatted code.
 fn count_lines(code: &str, name: &str) -> usize {
     let start = format!("fn {name}(");
-    let Some(at) = code.find(&start) else { return 0 };
+    let Some(at) = code.find(&start) else {
+        return 0;
+    };
     let mut depth = 0i32;
     let mut lines = 0;
     for line in code[at..].lines() {
@@ -193,7 +244,11 @@ fn constraint_targets(m: usize, nq: usize) -> Vec<Vec<TokenStream>> {
             vec![quote!(out.#f[#i])]
         })
     };
-    field("phi", m).chain(field("phi_q", m * nq)).chain(field("phi_t", m)).chain(field("gamma", m)).collect()
+    field("phi", m)
+        .chain(field("phi_q", m * nq))
+        .chain(field("phi_t", m))
+        .chain(field("gamma", m))
+        .collect()
 }
 
 fn sensor_target(s: usize, r: usize) -> TokenStream {
@@ -222,7 +277,12 @@ fn emitted_operands(g: &Graph, node: Node) -> Vec<Sym> {
 }
 
 /// Statements computing `outputs` and storing each into its targets; zero outputs skipped.
-fn function_body(g: &Graph, name: &str, outputs: &[Sym], targets: &[Vec<TokenStream>]) -> (TokenStream, Stats) {
+fn function_body(
+    g: &Graph,
+    name: &str,
+    outputs: &[Sym],
+    targets: &[Vec<TokenStream>],
+) -> (TokenStream, Stats) {
     let mut live = vec![false; g.len()];
     for o in outputs {
         live[o.0 as usize] = true;
@@ -234,7 +294,10 @@ fn function_body(g: &Graph, name: &str, outputs: &[Sym], targets: &[Vec<TokenStr
             }
         }
     }
-    let mut stats = Stats { function: name.to_string(), ..Stats::default() };
+    let mut stats = Stats {
+        function: name.to_string(),
+        ..Stats::default()
+    };
     let mut names: Vec<Option<TokenStream>> = vec![None; g.len()];
     let mut lets = Vec::new();
     let mut counter = 0usize;
@@ -242,7 +305,11 @@ fn function_body(g: &Graph, name: &str, outputs: &[Sym], targets: &[Vec<TokenStr
         if !live[i] {
             continue;
         }
-        let r = |s: Sym| names[s.0 as usize].clone().expect("operand emitted before use");
+        let r = |s: Sym| {
+            names[s.0 as usize]
+                .clone()
+                .expect("operand emitted before use")
+        };
         let value = match *node {
             Node::Const(bits) => {
                 names[i] = Some(constant_tokens(f64::from_bits(bits)));
@@ -289,7 +356,9 @@ fn function_body(g: &Graph, name: &str, outputs: &[Sym], targets: &[Vec<TokenStr
             Node::F1(f, a) => {
                 match f {
                     Fn1::Sqrt => stats.sqrt += 1,
-                    Fn1::Sin | Fn1::Cos | Fn1::Tan | Fn1::Asin | Fn1::Acos | Fn1::Atan => stats.trig += 1,
+                    Fn1::Sin | Fn1::Cos | Fn1::Tan | Fn1::Asin | Fn1::Acos | Fn1::Atan => {
+                        stats.trig += 1
+                    }
                     _ => stats.other += 1,
                 }
                 let m = format_ident!("{}", f.method());
@@ -310,20 +379,26 @@ fn function_body(g: &Graph, name: &str, outputs: &[Sym], targets: &[Vec<TokenStr
         lets.push(quote! { let #id: f64 = #value; });
         names[i] = Some(quote!(#id));
     }
-    let stores = outputs.iter().zip(targets).filter(|(o, _)| g.constant(**o) != Some(0.0)).flat_map(|(o, ts)| {
-        let v = names[o.0 as usize].clone().expect("output emitted");
-        ts.iter().map(move |t| quote! { #t = #v; }).collect::<Vec<_>>()
-    });
+    let stores = outputs
+        .iter()
+        .zip(targets)
+        .filter(|(o, _)| g.constant(**o) != Some(0.0))
+        .flat_map(|(o, ts)| {
+            let v = names[o.0 as usize].clone().expect("output emitted");
+            ts.iter()
+                .map(move |t| quote! { #t = #v; })
+                .collect::<Vec<_>>()
+        });
     let stores: Vec<TokenStream> = stores.collect();
     (quote! { #(#lets)* #(#stores)* }, stats)
 }
 
 /// sin and cos of a coordinate get readable names (`sin_q3`); other intermediates `t12`.
 fn intermediate_ident(g: &Graph, node: Node, counter: &mut usize) -> Ident {
-    if let Node::F1(f @ (Fn1::Sin | Fn1::Cos), a) = node {
-        if let Node::Input(input) = g.node(a) {
-            return format_ident!("{}_{}", f.method(), input_ident(input));
-        }
+    if let Node::F1(f @ (Fn1::Sin | Fn1::Cos), a) = node
+        && let Node::Input(input) = g.node(a)
+    {
+        return format_ident!("{}_{}", f.method(), input_ident(input));
     }
     *counter += 1;
     format_ident!("t{}", *counter - 1)
@@ -380,7 +455,11 @@ fn constant_tokens(x: f64) -> TokenStream {
     if x.is_nan() {
         quote!(f64::NAN)
     } else if x.is_infinite() {
-        if x > 0.0 { quote!(f64::INFINITY) } else { quote!(f64::NEG_INFINITY) }
+        if x > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        }
     } else if x < 0.0 {
         let l = float_literal(-x);
         quote!((-#l))
@@ -408,9 +487,25 @@ pub fn type_name(model: &str) -> String {
 
 /// A valid module identifier from a model name.
 pub fn module_name(model: &str) -> String {
-    let mut s: String = model.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
-    let reserved = ["gen", "try", "async", "await", "dyn", "abstract", "become", "box", "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield"];
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) || reserved.contains(&s.as_str()) || syn::parse_str::<Ident>(&s).is_err() {
+    let mut s: String = model
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let reserved = [
+        "gen", "try", "async", "await", "dyn", "abstract", "become", "box", "final", "macro",
+        "override", "priv", "typeof", "unsized", "virtual", "yield",
+    ];
+    if s.is_empty()
+        || s.starts_with(|c: char| c.is_ascii_digit())
+        || reserved.contains(&s.as_str())
+        || syn::parse_str::<Ident>(&s).is_err()
+    {
         s.insert_str(0, "model_");
     }
     s

@@ -1,6 +1,6 @@
 //! The symbolic equations of a model: the formalism run over `Sym`, giving one expression
 //! graph and, per generated function, the list of its outputs.
-use crate::formalism::{constraints, dynamics, forces, sensors, JointValues, Mechanism};
+use crate::formalism::{JointValues, Mechanism, constraints, dynamics, forces, sensors};
 use crate::symbolic::{Graph, Input, Sym};
 use model_spec::Model;
 
@@ -26,28 +26,53 @@ impl Equations {
             let (nq, nd) = (mech.nq, mech.nd);
             let slot = |free: fn(u16) -> Input, driven: fn(u16) -> Input| -> Vec<Sym> {
                 let f = (0..nq).map(|i| Sym::input(free(i as u16)));
-                f.chain((0..nd).map(|i| Sym::input(driven(i as u16)))).collect()
+                f.chain((0..nd).map(|i| Sym::input(driven(i as u16))))
+                    .collect()
             };
             let q = slot(Input::Q, Input::Driven);
             let qd = slot(Input::Qd, Input::DrivenRate);
             let zero = Sym::constant(0.0);
-            let qdd: Vec<Sym> = (0..nq).map(|_| zero).chain((0..nd).map(|i| Sym::input(Input::DrivenAcc(i as u16)))).collect();
-            let x = JointValues { q: &q, qd: &qd, qdd: &qdd };
+            let qdd: Vec<Sym> = (0..nq)
+                .map(|_| zero)
+                .chain((0..nd).map(|i| Sym::input(Input::DrivenAcc(i as u16))))
+                .collect();
+            let x = JointValues {
+                q: &q,
+                qd: &qd,
+                qdd: &qdd,
+            };
             let m = dynamics::mass_matrix(&mech, &q);
-            let mass_lower = (0..nq).flat_map(|i| (0..=i).map(move |j| (i, j))).map(|(i, j)| m[i * nq + j]).collect();
+            let mass_lower = (0..nq)
+                .flat_map(|i| (0..=i).map(move |j| (i, j)))
+                .map(|(i, j)| m[i * nq + j])
+                .collect();
             let bias = dynamics::inverse_dynamics(&mech, x);
             let forces = forces::generalized_forces(model, &mech, x);
             let sensors = sensors::sensor_outputs(model, &mech, x);
             let constraints = constraints::loop_constraints(model, &mech, x);
             (nq, mass_lower, bias, forces, sensors, constraints)
         });
-        Equations { graph, nq, mass_lower, bias, forces, sensors, constraints }
+        Equations {
+            graph,
+            nq,
+            mass_lower,
+            bias,
+            forces,
+            sensors,
+            constraints,
+        }
     }
 
     /// Phi, Phi_q, Phi_t, gamma concatenated (the layout of the `constraints` function).
     pub fn constraint_outputs(&self) -> Vec<Sym> {
         let c = &self.constraints;
-        c.phi.iter().chain(&c.phi_q).chain(&c.phi_t).chain(&c.gamma).copied().collect()
+        c.phi
+            .iter()
+            .chain(&c.phi_q)
+            .chain(&c.phi_t)
+            .chain(&c.gamma)
+            .copied()
+            .collect()
     }
 
     pub fn sensor_outputs(&self) -> Vec<Sym> {

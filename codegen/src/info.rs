@@ -3,7 +3,11 @@ use model_api::ModelInfo;
 use model_spec::Model;
 
 pub fn model_info(model: &Model) -> ModelInfo {
-    let names = |ids: Vec<usize>| ids.into_iter().map(|i| model.coordinates[i].name.clone()).collect();
+    let names = |ids: Vec<usize>| {
+        ids.into_iter()
+            .map(|i| model.coordinates[i].name.clone())
+            .collect()
+    };
     ModelInfo {
         name: model.name.clone(),
         coordinates: names(model.free_coordinates()),

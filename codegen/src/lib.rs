@@ -11,6 +11,6 @@ pub mod formalism;
 pub mod info;
 pub mod symbolic;
 
-pub use emit::{generate, GeneratedSource, Stats};
+pub use emit::{GeneratedSource, Stats, generate};
 pub use engines::{interpreted::InterpretedModel, numeric::NumericModel};
 pub use equations::Equations;

@@ -47,21 +47,36 @@ components = ["x", "y", "z", "rx", "ry", "rz"]
 struct Rng(u64);
 impl Rng {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 }
 
 fn eval(model: &dyn Dynamics, q: &[f64], qd: &[f64], driven: [f64; 3]) -> ConstraintEval {
     let mut out = ConstraintEval::new(model.constraint_count(), q.len());
-    model.constraints(&Inputs { q, qd, driven: &[driven], t: 0.0, params: &[] }, &mut out);
+    model.constraints(
+        &Inputs {
+            q,
+            qd,
+            driven: &[driven],
+            t: 0.0,
+            params: &[],
+        },
+        &mut out,
+    );
     out
 }
 
 #[test]
 fn constraint_derivatives_match_finite_differences() {
     let spec = model_spec::parse(SPEC, "zoo.toml", std::path::Path::new(".")).expect("valid spec");
-    let engines: Vec<Box<dyn Dynamics>> = vec![Box::new(NumericModel::new(spec.clone())), Box::new(InterpretedModel::new(&spec))];
+    let engines: Vec<Box<dyn Dynamics>> = vec![
+        Box::new(NumericModel::new(spec.clone())),
+        Box::new(InterpretedModel::new(&spec)),
+    ];
     let (m, n) = (1 + 3 + 6, 10);
     let mut rng = Rng(3);
     for _ in 0..20 {
@@ -72,8 +87,25 @@ fn constraint_derivatives_match_finite_differences() {
         for e in &engines {
             assert_eq!(e.constraint_count(), m);
             let c = eval(e.as_ref(), &q, &qd, drive);
-            for (a, b) in c.phi.iter().chain(&c.phi_q).chain(&c.phi_t).chain(&c.gamma).zip(reference.phi.iter().chain(&reference.phi_q).chain(&reference.phi_t).chain(&reference.gamma)) {
-                assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "engines differ: {a} vs {b}");
+            for (a, b) in c
+                .phi
+                .iter()
+                .chain(&c.phi_q)
+                .chain(&c.phi_t)
+                .chain(&c.gamma)
+                .zip(
+                    reference
+                        .phi
+                        .iter()
+                        .chain(&reference.phi_q)
+                        .chain(&reference.phi_t)
+                        .chain(&reference.gamma),
+                )
+            {
+                assert!(
+                    (a - b).abs() < 1e-12 * (1.0 + b.abs()),
+                    "engines differ: {a} vs {b}"
+                );
             }
             let h = 1e-6;
             // Phi_q: central differences in each free coordinate
@@ -87,13 +119,20 @@ fn constraint_derivatives_match_finite_differences() {
                 for i in 0..m {
                     let fd = (p[i] - mm[i]) / (2.0 * h);
                     let an = c.phi_q[i * n + j];
-                    assert!((an - fd).abs() < 1e-7 * (1.0 + fd.abs()), "Phi_q[{i}][{j}]: {an} vs FD {fd}");
+                    assert!(
+                        (an - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                        "Phi_q[{i}][{j}]: {an} vs FD {fd}"
+                    );
                 }
             }
             // Phi_t and gamma: along the motion q(t) = q + t q' (q'' = 0), drive(t) quadratic in t
             let along = |t: f64| {
                 let qs: Vec<f64> = q.iter().zip(&qd).map(|(q, v)| q + t * v).collect();
-                let d = [drive[0] + drive[1] * t + 0.5 * drive[2] * t * t, drive[1] + drive[2] * t, drive[2]];
+                let d = [
+                    drive[0] + drive[1] * t + 0.5 * drive[2] * t * t,
+                    drive[1] + drive[2] * t,
+                    drive[2],
+                ];
                 eval(e.as_ref(), &qs, &qd, d).phi
             };
             // first derivative with h = 1e-5 (truncation h^2 Phi'''/6), second with h = 1e-4
@@ -102,9 +141,17 @@ fn constraint_derivatives_match_finite_differences() {
             for i in 0..m {
                 let rate_fd = (p1[i] - m1[i]) / 2e-5;
                 let rate = (0..n).map(|j| c.phi_q[i * n + j] * qd[j]).sum::<f64>() + c.phi_t[i];
-                assert!((rate - rate_fd).abs() < 1e-7 * (1.0 + rate_fd.abs()), "Phi' [{i}]: {rate} vs FD {rate_fd}");
+                assert!(
+                    (rate - rate_fd).abs() < 1e-7 * (1.0 + rate_fd.abs()),
+                    "Phi' [{i}]: {rate} vs FD {rate_fd}"
+                );
                 let acc_fd = (p[i] - 2.0 * z[i] + mm[i]) / 1e-8;
-                assert!((-c.gamma[i] - acc_fd).abs() < 1e-5 * (1.0 + acc_fd.abs()), "gamma[{i}]: {} vs FD {}", -c.gamma[i], acc_fd);
+                assert!(
+                    (-c.gamma[i] - acc_fd).abs() < 1e-5 * (1.0 + acc_fd.abs()),
+                    "gamma[{i}]: {} vs FD {}",
+                    -c.gamma[i],
+                    acc_fd
+                );
             }
         }
     }

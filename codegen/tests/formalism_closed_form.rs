@@ -8,16 +8,40 @@ fn n(x: f64) -> Expr {
     Expr::Num(x)
 }
 
-fn link(name: &str, parent: Option<usize>, at: f64, coord: usize, m: f64, l: f64, ixx: f64, izz: f64) -> Body {
+#[allow(clippy::too_many_arguments)]
+fn link(
+    name: &str,
+    parent: Option<usize>,
+    at: f64,
+    coord: usize,
+    m: f64,
+    l: f64,
+    ixx: f64,
+    izz: f64,
+) -> Body {
     Body {
         name: name.into(),
         parent,
         mass: n(m),
         com: [n(0.0), n(0.0), n(-l / 2.0)],
-        inertia: Inertia { ixx: n(ixx), iyy: n(m * l * l / 12.0), izz: n(izz), ixy: n(0.0), ixz: n(0.0), iyz: n(0.0) },
+        inertia: Inertia {
+            ixx: n(ixx),
+            iyy: n(m * l * l / 12.0),
+            izz: n(izz),
+            ixy: n(0.0),
+            ixz: n(0.0),
+            iyz: n(0.0),
+        },
         joint: Joint {
-            offset: Placement { position: [n(0.0), n(0.0), n(at)], rotations: vec![] },
-            motions: vec![Motion { kind: MotionKind::Rotation, axis: Axis::Y, coordinate: coord }],
+            offset: Placement {
+                position: [n(0.0), n(0.0), n(at)],
+                rotations: vec![],
+            },
+            motions: vec![Motion {
+                kind: MotionKind::Rotation,
+                axis: Axis::Y,
+                coordinate: coord,
+            }],
         },
     }
 }
@@ -28,10 +52,21 @@ fn double_pendulum() -> Model {
         gravity: [n(0.0), n(0.0), n(-9.81)],
         parameters: vec![],
         coordinates: vec![
-            Coordinate { name: "q1".into(), driven: false, body: 0 },
-            Coordinate { name: "q2".into(), driven: false, body: 1 },
+            Coordinate {
+                name: "q1".into(),
+                driven: false,
+                body: 0,
+            },
+            Coordinate {
+                name: "q2".into(),
+                driven: false,
+                body: 1,
+            },
         ],
-        bodies: vec![link("link1", None, 0.0, 0, 2.0, 1.0, 0.2, 0.01), link("link2", Some(0), -1.0, 1, 1.5, 0.7, 0.1, 0.005)],
+        bodies: vec![
+            link("link1", None, 0.0, 0, 2.0, 1.0, 0.2, 0.01),
+            link("link2", Some(0), -1.0, 1, 1.5, 0.7, 0.1, 0.005),
+        ],
         sensors: vec![],
         forces: vec![],
         constraints: vec![],
@@ -56,7 +91,9 @@ fn closed_form(q: [f64; 2], qd: [f64; 2]) -> ([f64; 4], [f64; 2]) {
 }
 
 fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
@@ -70,14 +107,23 @@ fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
 #[test]
 fn double_pendulum_matches_closed_form_in_both_engines() {
     let model = double_pendulum();
-    let engines: Vec<Box<dyn Dynamics>> = vec![Box::new(NumericModel::new(model.clone())), Box::new(InterpretedModel::new(&model))];
+    let engines: Vec<Box<dyn Dynamics>> = vec![
+        Box::new(NumericModel::new(model.clone())),
+        Box::new(InterpretedModel::new(&model)),
+    ];
     let mut seed = 7;
     for _ in 0..20 {
         let q = [3.0 * lcg(&mut seed), 3.0 * lcg(&mut seed)];
         let qd = [2.0 * lcg(&mut seed), 2.0 * lcg(&mut seed)];
         let (m_ref, b_ref) = closed_form(q, qd);
         for e in &engines {
-            let x = Inputs { q: &q, qd: &qd, driven: &[], t: 0.0, params: &[] };
+            let x = Inputs {
+                q: &q,
+                qd: &qd,
+                driven: &[],
+                t: 0.0,
+                params: &[],
+            };
             let (mut m, mut b) = ([0.0; 4], [0.0; 2]);
             e.mass_matrix(&x, &mut m);
             e.bias(&x, &mut b);
@@ -102,16 +148,38 @@ fn free_body() -> Model {
         name: "fb".into(),
         gravity: [n(0.0), n(0.0), n(-9.81)],
         parameters: vec![],
-        coordinates: names.iter().map(|s| Coordinate { name: s.to_string(), driven: false, body: 0 }).collect(),
+        coordinates: names
+            .iter()
+            .map(|s| Coordinate {
+                name: s.to_string(),
+                driven: false,
+                body: 0,
+            })
+            .collect(),
         bodies: vec![Body {
             name: "body".into(),
             parent: None,
             mass: n(3.0),
             com: [n(0.0), n(0.0), n(0.0)],
-            inertia: Inertia { ixx: n(1.0), iyy: n(2.0), izz: n(3.0), ixy: n(0.1), ixz: n(-0.2), iyz: n(0.05) },
+            inertia: Inertia {
+                ixx: n(1.0),
+                iyy: n(2.0),
+                izz: n(3.0),
+                ixy: n(0.1),
+                ixz: n(-0.2),
+                iyz: n(0.05),
+            },
             joint: Joint {
                 offset: Placement::identity(),
-                motions: kinds.iter().enumerate().map(|(i, (kind, axis))| Motion { kind: *kind, axis: *axis, coordinate: i }).collect(),
+                motions: kinds
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (kind, axis))| Motion {
+                        kind: *kind,
+                        axis: *axis,
+                        coordinate: i,
+                    })
+                    .collect(),
             },
         }],
         sensors: vec![],
@@ -143,7 +211,11 @@ fn free_body_closed_form(q: [f64; 6], qd: [f64; 6]) -> ([f64; 36], [f64; 6]) {
     let rates = [qd[3], qd[4], qd[5]];
     let w = mat_vec(&e, rates);
     let iw = mat_vec(&inertia, w);
-    let gyro = [w[1] * iw[2] - w[2] * iw[1], w[2] * iw[0] - w[0] * iw[2], w[0] * iw[1] - w[1] * iw[0]];
+    let gyro = [
+        w[1] * iw[2] - w[2] * iw[1],
+        w[2] * iw[0] - w[0] * iw[2],
+        w[0] * iw[1] - w[1] * iw[0],
+    ];
     let i_edot = mat_vec(&inertia, mat_vec(&e_dot, rates));
     let torque = [0, 1, 2].map(|k| i_edot[k] + gyro[k]);
     let mut mm = [0.0; 36];
@@ -162,14 +234,23 @@ fn free_body_closed_form(q: [f64; 6], qd: [f64; 6]) -> ([f64; 36], [f64; 6]) {
 #[test]
 fn free_body_matches_newton_euler_in_both_engines() {
     let model = free_body();
-    let engines: Vec<Box<dyn Dynamics>> = vec![Box::new(NumericModel::new(model.clone())), Box::new(InterpretedModel::new(&model))];
+    let engines: Vec<Box<dyn Dynamics>> = vec![
+        Box::new(NumericModel::new(model.clone())),
+        Box::new(InterpretedModel::new(&model)),
+    ];
     let mut seed = 11;
     for _ in 0..20 {
         let q: [f64; 6] = std::array::from_fn(|_| 1.5 * lcg(&mut seed));
         let qd: [f64; 6] = std::array::from_fn(|_| 2.0 * lcg(&mut seed));
         let (m_ref, c_ref) = free_body_closed_form(q, qd);
         for e in &engines {
-            let x = Inputs { q: &q, qd: &qd, driven: &[], t: 0.0, params: &[] };
+            let x = Inputs {
+                q: &q,
+                qd: &qd,
+                driven: &[],
+                t: 0.0,
+                params: &[],
+            };
             let (mut m, mut c) = ([0.0; 36], [0.0; 6]);
             e.mass_matrix_and_bias(&x, &mut m, &mut c);
             assert_close(&m, &m_ref, 1e-12, "M");

@@ -3,6 +3,9 @@
 //! one type implementing `model_api::Dynamics` and `model_api::GeneratedModel`.
 use model_api::Dynamics;
 
+/// Makes one compiled-in model.
+pub type Constructor = fn() -> Box<dyn Dynamics + Send + Sync>;
+
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
 
 /// A compiled-in model by name.

@@ -7,7 +7,10 @@ struct Rng(u64);
 impl Rng {
     /// Uniform in [-1, 1).
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 }
@@ -29,12 +32,26 @@ impl State {
         State {
             q: (0..nq).map(|_| 1.2 * rng.next()).collect(),
             qd: (0..nq).map(|_| 2.0 * rng.next()).collect(),
-            driven: info.driven.iter().map(|_| [rng.next(), rng.next(), rng.next()]).collect(),
-            params: info.parameters.iter().map(|p| p.1 * (1.0 + 0.2 * rng.next())).collect(),
+            driven: info
+                .driven
+                .iter()
+                .map(|_| [rng.next(), rng.next(), rng.next()])
+                .collect(),
+            params: info
+                .parameters
+                .iter()
+                .map(|p| p.1 * (1.0 + 0.2 * rng.next()))
+                .collect(),
         }
     }
     fn inputs(&self) -> Inputs<'_> {
-        Inputs { q: &self.q, qd: &self.qd, driven: &self.driven, t: 0.3, params: &self.params }
+        Inputs {
+            q: &self.q,
+            qd: &self.qd,
+            driven: &self.driven,
+            t: 0.3,
+            params: &self.params,
+        }
     }
 }
 
@@ -51,11 +68,26 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
     let mut s = vec![SensorKinematics::new(nq); info.sensors.len()];
     model.sensors(x, &mut s);
     let sensors = s.iter().flat_map(|k| {
-        k.position.iter().chain(&k.rotation).chain(&k.velocity).chain(&k.angular_velocity).chain(&k.acceleration_bias).chain(&k.jacobian).copied().collect::<Vec<_>>()
+        k.position
+            .iter()
+            .chain(&k.rotation)
+            .chain(&k.velocity)
+            .chain(&k.angular_velocity)
+            .chain(&k.acceleration_bias)
+            .chain(&k.jacobian)
+            .copied()
+            .collect::<Vec<_>>()
     });
     let mut c = model_api::ConstraintEval::new(model.constraint_count(), nq);
     model.constraints(x, &mut c);
-    let constraints = c.phi.iter().chain(&c.phi_q).chain(&c.phi_t).chain(&c.gamma).copied().collect();
+    let constraints = c
+        .phi
+        .iter()
+        .chain(&c.phi_q)
+        .chain(&c.phi_t)
+        .chain(&c.gamma)
+        .copied()
+        .collect();
     vec![
         ("M", m),
         ("bias", b),
@@ -70,20 +102,36 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
 fn assert_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
     let scale = b.iter().fold(1e-300f64, |s, x| s.max(x.abs()));
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        assert!((x - y).abs() <= rel * scale, "{what}[{i}]: {x} vs {y} (scale {scale:e})");
+        assert!(
+            (x - y).abs() <= rel * scale,
+            "{what}[{i}]: {x} vs {y} (scale {scale:e})"
+        );
     }
 }
 
 fn engines(name: &str) -> (Box<dyn Dynamics>, NumericModel, InterpretedModel) {
-    let spec = model_spec::load(generated::spec_path(name).unwrap().as_ref()).expect("compiled-in spec loads");
-    (generated::by_name(name).unwrap(), NumericModel::new(spec.clone()), InterpretedModel::new(&spec))
+    let spec = model_spec::load(generated::spec_path(name).unwrap().as_ref())
+        .expect("compiled-in spec loads");
+    (
+        generated::by_name(name).unwrap(),
+        NumericModel::new(spec.clone()),
+        InterpretedModel::new(&spec),
+    )
 }
 
 #[test]
 fn every_model_is_compiled_in() {
     let names = generated::names();
-    for expected in ["double_pendulum", "free_body", "spatial_chain", "bogie_tree"] {
-        assert!(names.contains(&expected), "{expected} missing from {names:?}");
+    for expected in [
+        "double_pendulum",
+        "free_body",
+        "spatial_chain",
+        "bogie_tree",
+    ] {
+        assert!(
+            names.contains(&expected),
+            "{expected} missing from {names:?}"
+        );
     }
 }
 
@@ -96,7 +144,10 @@ fn generated_numeric_and_interpreted_agree_on_every_model() {
             let s = State::random(generated.as_ref(), &mut rng);
             let x = s.inputs();
             let reference = outputs(&numeric, &x);
-            for (engine, out) in [("generated", outputs(generated.as_ref(), &x)), ("interpreted", outputs(&interpreted, &x))] {
+            for (engine, out) in [
+                ("generated", outputs(generated.as_ref(), &x)),
+                ("interpreted", outputs(&interpreted, &x)),
+            ] {
                 for ((what, a), (_, b)) in out.iter().zip(&reference) {
                     assert_close(a, b, 1e-10, &format!("{name}: {engine} {what}"));
                 }
@@ -120,13 +171,36 @@ fn sensor_velocities_are_jacobian_times_rates_plus_the_driven_part() {
         for _ in 0..20 {
             let s = State::random(model.as_ref(), &mut rng);
             let moving = sensors_at(model.as_ref(), &s);
-            let still = sensors_at(model.as_ref(), &State { qd: vec![0.0; nq], ..s.clone() });
+            let still = sensors_at(
+                model.as_ref(),
+                &State {
+                    qd: vec![0.0; nq],
+                    ..s.clone()
+                },
+            );
             for (k, (a, b)) in moving.iter().zip(&still).enumerate() {
-                let jq: Vec<f64> = (0..6).map(|r| (0..nq).map(|c| a.jacobian[r * nq + c] * s.qd[c]).sum()).collect();
-                let twist: Vec<f64> = a.velocity.iter().chain(&a.angular_velocity).copied().collect();
-                let driven: Vec<f64> = b.velocity.iter().chain(&b.angular_velocity).copied().collect();
+                let jq: Vec<f64> = (0..6)
+                    .map(|r| (0..nq).map(|c| a.jacobian[r * nq + c] * s.qd[c]).sum())
+                    .collect();
+                let twist: Vec<f64> = a
+                    .velocity
+                    .iter()
+                    .chain(&a.angular_velocity)
+                    .copied()
+                    .collect();
+                let driven: Vec<f64> = b
+                    .velocity
+                    .iter()
+                    .chain(&b.angular_velocity)
+                    .copied()
+                    .collect();
                 let expected: Vec<f64> = jq.iter().zip(&driven).map(|(j, d)| j + d).collect();
-                assert_close(&twist, &expected, 1e-12, &format!("{name}: sensor {k} twist"));
+                assert_close(
+                    &twist,
+                    &expected,
+                    1e-12,
+                    &format!("{name}: sensor {k} twist"),
+                );
             }
         }
     }
@@ -150,16 +224,23 @@ fn sensor_jacobians_match_finite_differences_of_poses() {
                 };
                 let (plus, minus) = (shifted(h), shifted(-h));
                 for k in 0..at.len() {
-                    let dp: Vec<f64> = (0..3).map(|r| (plus[k].position[r] - minus[k].position[r]) / (2.0 * h)).collect();
+                    let dp: Vec<f64> = (0..3)
+                        .map(|r| (plus[k].position[r] - minus[k].position[r]) / (2.0 * h))
+                        .collect();
                     // angular: vee(dR/dq R^T)
-                    let dr = |i: usize, j: usize| (plus[k].rotation[3 * i + j] - minus[k].rotation[3 * i + j]) / (2.0 * h);
+                    let dr = |i: usize, j: usize| {
+                        (plus[k].rotation[3 * i + j] - minus[k].rotation[3 * i + j]) / (2.0 * h)
+                    };
                     let r = |i: usize, j: usize| at[k].rotation[3 * i + j];
                     let w = |i: usize, j: usize| (0..3).map(|m| dr(i, m) * r(j, m)).sum::<f64>();
                     let dw = [w(2, 1), w(0, 2), w(1, 0)];
                     let col: Vec<f64> = (0..6).map(|row| at[k].jacobian[row * nq + c]).collect();
                     let fd: Vec<f64> = dp.iter().chain(&dw).copied().collect();
                     for (a, b) in col.iter().zip(&fd) {
-                        assert!((a - b).abs() < 1e-7 * (1.0 + b.abs()), "{name}: sensor {k} d/dq{c}: J {a} vs FD {b}");
+                        assert!(
+                            (a - b).abs() < 1e-7 * (1.0 + b.abs()),
+                            "{name}: sensor {k} d/dq{c}: J {a} vs FD {b}"
+                        );
                     }
                 }
             }
@@ -183,12 +264,21 @@ fn sensor_acceleration_bias_is_the_derivative_of_velocity_along_the_motion() {
             };
             let (at, plus, minus) = (sensors_at(model.as_ref(), &s), moved(h), moved(-h));
             for k in 0..at.len() {
-                let twist = |x: &SensorKinematics| -> Vec<f64> { x.velocity.iter().chain(&x.angular_velocity).copied().collect() };
+                let twist = |x: &SensorKinematics| -> Vec<f64> {
+                    x.velocity
+                        .iter()
+                        .chain(&x.angular_velocity)
+                        .copied()
+                        .collect()
+                };
                 let (tp, tm) = (twist(&plus[k]), twist(&minus[k]));
                 for r in 0..6 {
                     let fd = (tp[r] - tm[r]) / (2.0 * h);
                     let a = at[k].acceleration_bias[r];
-                    assert!((a - fd).abs() < 1e-6 * (1.0 + fd.abs()), "{name}: sensor {k} bias[{r}]: {a} vs FD {fd}");
+                    assert!(
+                        (a - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "{name}: sensor {k} bias[{r}]: {a} vs FD {fd}"
+                    );
                 }
             }
         }
@@ -199,13 +289,25 @@ fn sensor_acceleration_bias_is_the_derivative_of_velocity_along_the_motion() {
 fn generation_is_deterministic_and_matches_the_build() {
     for &(name, spec, _) in generated::MODELS {
         let model = model_spec::load(spec.as_ref()).unwrap();
-        let file = std::path::Path::new(spec).file_name().unwrap().to_string_lossy().to_string();
+        let file = std::path::Path::new(spec)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
         let source = format!("model-spec/models/{file}");
         let first = codegen::generate(&model, &source).code;
         let second = codegen::generate(&model, &source).code;
         assert_eq!(first, second, "{name}: two generations differ");
-        let built = std::fs::read_to_string(format!("{}/models/{}.rs", env!("OUT_DIR"), codegen::emit::module_name(name))).unwrap();
-        assert_eq!(first, built, "{name}: the compiled code is not what the generator produces now");
+        let built = std::fs::read_to_string(format!(
+            "{}/models/{}.rs",
+            env!("OUT_DIR"),
+            codegen::emit::module_name(name)
+        ))
+        .unwrap();
+        assert_eq!(
+            first, built,
+            "{name}: the compiled code is not what the generator produces now"
+        );
     }
 }
 
@@ -231,7 +333,12 @@ fn elastic_forces_are_the_gradient_of_the_elastic_energy() {
                 qp[i] += h;
                 qm[i] -= h;
                 let gradient = (elastic(&qp) - elastic(&qm)) / (2.0 * h);
-                assert!((q_forces[i] + gradient).abs() < 1e-6 * scale, "{name}: Q[{i}] = {} but -dV/dq = {}", q_forces[i], -gradient);
+                assert!(
+                    (q_forces[i] + gradient).abs() < 1e-6 * scale,
+                    "{name}: Q[{i}] = {} but -dV/dq = {}",
+                    q_forces[i],
+                    -gradient
+                );
             }
         }
     }

@@ -120,7 +120,12 @@ pub struct ConstraintEval {
 impl ConstraintEval {
     /// Buffers for `m` equations over `nq` coordinates (allocate once, reuse every step).
     pub fn new(m: usize, nq: usize) -> Self {
-        ConstraintEval { phi: vec![0.0; m], phi_q: vec![0.0; m * nq], phi_t: vec![0.0; m], gamma: vec![0.0; m] }
+        ConstraintEval {
+            phi: vec![0.0; m],
+            phi_q: vec![0.0; m * nq],
+            phi_t: vec![0.0; m],
+            gamma: vec![0.0; m],
+        }
     }
 }
 

@@ -3,7 +3,11 @@ use clap::{Parser, Subcommand};
 use sim::cli;
 
 #[derive(Parser)]
-#[command(name = "tram", version, about = "Symbolic-to-code multibody dynamics of rail vehicles")]
+#[command(
+    name = "tram",
+    version,
+    about = "Symbolic-to-code multibody dynamics of rail vehicles"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

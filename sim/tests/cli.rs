@@ -2,7 +2,10 @@
 use std::process::{Command, Output};
 
 fn tram(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tram")).args(args).output().expect("tram runs")
+    Command::new(env!("CARGO_BIN_EXE_tram"))
+        .args(args)
+        .output()
+        .expect("tram runs")
 }
 
 fn stdout(o: &Output) -> String {
@@ -13,7 +16,10 @@ fn stderr(o: &Output) -> String {
 }
 
 fn model_file(name: &str) -> String {
-    format!("{}/../model-spec/models/{name}.toml", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/../model-spec/models/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 fn temp_file(name: &str, bytes: &[u8]) -> std::path::PathBuf {
@@ -29,10 +35,17 @@ fn models_lists_every_compiled_model_with_its_dof() {
     let o = tram(&["models"]);
     assert!(o.status.success());
     let out = stdout(&o);
-    let line = out.lines().find(|l| l.starts_with("bogie_tree")).expect("bogie_tree listed");
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("bogie_tree"))
+        .expect("bogie_tree listed");
     let fields: Vec<&str> = line.split_whitespace().collect();
     assert_eq!(&fields[1..4], &["19", "0", "19"], "{line}");
-    assert!(out.lines().any(|l| l.starts_with("double_pendulum ") && l.ends_with("q1 q2")), "{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("double_pendulum ") && l.ends_with("q1 q2")),
+        "{out}"
+    );
 }
 
 #[test]
@@ -48,8 +61,16 @@ fn check_rejects_bad_input_with_exit_code_2_and_a_location() {
     let cases: Vec<(&str, &[u8], &str)> = vec![
         ("junk.toml", b"\x00\xff\xfe binary \x01", "junk.toml"),
         ("empty.toml", b"", "empty.toml"),
-        ("negative.toml", b"[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = -1.0\n", "negative.toml:4:"),
-        ("notamodel.toml", b"[package]\nname = \"x\"\n", "notamodel.toml:1:"),
+        (
+            "negative.toml",
+            b"[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = -1.0\n",
+            "negative.toml:4:",
+        ),
+        (
+            "notamodel.toml",
+            b"[package]\nname = \"x\"\n",
+            "notamodel.toml:1:",
+        ),
     ];
     for (name, bytes, expected) in cases {
         let path = temp_file(name, bytes);
@@ -70,15 +91,31 @@ fn eval_json(args: &[&str]) -> serde_json::Value {
 
 #[test]
 fn eval_prints_the_double_pendulum_mass_matrix_of_the_closed_form() {
-    let state = temp_file("dp_state.json", br#"{"q": [0.3, -0.8], "qd": [0.5, 1.0], "params": {"m2": 1.5}}"#);
+    let state = temp_file(
+        "dp_state.json",
+        br#"{"q": [0.3, -0.8], "qd": [0.5, 1.0], "params": {"m2": 1.5}}"#,
+    );
     for engine in ["generated", "numeric", "interpreted"] {
-        let v = eval_json(&["eval", "double_pendulum", "--state", state.to_str().unwrap(), "--engine", engine]);
+        let v = eval_json(&[
+            "eval",
+            "double_pendulum",
+            "--state",
+            state.to_str().unwrap(),
+            "--engine",
+            engine,
+        ]);
         // M22 = I2 + m2 (l2/2)^2 = m2 l2^2 / 3; M12 = M22 + m2 l1 (l2/2) cos q2
         let (m2, l1, l2) = (1.5f64, 1.0, 0.7);
         let m22 = m2 * l2 * l2 / 3.0;
         let m12 = m22 + m2 * l1 * l2 / 2.0 * (-0.8f64).cos();
-        assert!((v["M"][1][1].as_f64().unwrap() - m22).abs() < 1e-12, "{engine}");
-        assert!((v["M"][0][1].as_f64().unwrap() - m12).abs() < 1e-12, "{engine}");
+        assert!(
+            (v["M"][1][1].as_f64().unwrap() - m22).abs() < 1e-12,
+            "{engine}"
+        );
+        assert!(
+            (v["M"][0][1].as_f64().unwrap() - m12).abs() < 1e-12,
+            "{engine}"
+        );
         assert_eq!(v["coordinates"], serde_json::json!(["q1", "q2"]));
         let tip = &v["sensors"]["tip"]["position"];
         assert_eq!(tip.as_array().unwrap().len(), 3);
@@ -92,15 +129,29 @@ fn eval_of_a_spec_file_uses_the_numeric_engine_and_runtime_parameters_change_res
     let file = model_file("double_pendulum");
     let a = eval_json(&["eval", &file, "--state", heavy.to_str().unwrap()]);
     let b = eval_json(&["eval", &file, "--state", light.to_str().unwrap()]);
-    let (ma, mb) = (a["M"][1][1].as_f64().unwrap(), b["M"][1][1].as_f64().unwrap());
-    assert!((ma / mb - 2.0).abs() < 1e-12, "M22 scales with m2: {ma} vs {mb}");
+    let (ma, mb) = (
+        a["M"][1][1].as_f64().unwrap(),
+        b["M"][1][1].as_f64().unwrap(),
+    );
+    assert!(
+        (ma / mb - 2.0).abs() < 1e-12,
+        "M22 scales with m2: {ma} vs {mb}"
+    );
 }
 
 #[test]
 fn eval_rejects_wrong_lengths_and_unknown_parameters() {
     let cases: Vec<(&str, &[u8], &str)> = vec![
-        ("short.json", br#"{"q": [0.1]}"#, "has 1 values but model `double_pendulum` has 2 coordinates"),
-        ("param.json", br#"{"params": {"m9": 1.0}}"#, "unknown runtime parameter `m9`"),
+        (
+            "short.json",
+            br#"{"q": [0.1]}"#,
+            "has 1 values but model `double_pendulum` has 2 coordinates",
+        ),
+        (
+            "param.json",
+            br#"{"params": {"m9": 1.0}}"#,
+            "unknown runtime parameter `m9`",
+        ),
         ("field.json", br#"{"qq": [0.1, 0.2]}"#, "unknown field `qq`"),
         ("syntax.json", b"{\"q\": [0.1,", "syntax.json:1:"),
     ];
@@ -125,12 +176,21 @@ fn eval_bench_times_every_engine_in_one_run() {
 #[test]
 fn generate_writes_the_code_and_reports_operation_counts() {
     let out = std::env::temp_dir().join(format!("tram-gen-{}.rs", std::process::id()));
-    let o = tram(&["generate", &model_file("free_body"), "-o", out.to_str().unwrap(), "--stats"]);
+    let o = tram(&[
+        "generate",
+        &model_file("free_body"),
+        "-o",
+        out.to_str().unwrap(),
+        "--stats",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let code = std::fs::read_to_string(&out).unwrap();
     assert!(code.starts_with("// Generated by codegen"));
     assert!(code.contains("impl Dynamics for FreeBody"));
     let table = stdout(&o);
-    let row = table.lines().find(|l| l.starts_with("mass_matrix ")).expect("stats row");
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("mass_matrix "))
+        .expect("stats row");
     assert!(row.contains("mul"), "{row}");
 }

@@ -10,6 +10,10 @@ pub(crate) fn slot_arrays(x: &Inputs) -> [Vec<f64>; 3] {
     let d = x.driven;
     let q = x.q.iter().copied().chain(d.iter().map(|v| v[0])).collect();
     let qd = x.qd.iter().copied().chain(d.iter().map(|v| v[1])).collect();
-    let qdd = x.q.iter().map(|_| 0.0).chain(d.iter().map(|v| v[2])).collect();
+    let qdd =
+        x.q.iter()
+            .map(|_| 0.0)
+            .chain(d.iter().map(|v| v[2]))
+            .collect();
     [q, qd, qdd]
 }

@@ -2,7 +2,7 @@
 //! interpreting the spec model at run time. The reference for tests and the baseline for
 //! benchmarks; the generated code must agree with it.
 use super::slot_arrays;
-use crate::formalism::{constraints, dynamics, forces, sensors, JointValues, Mechanism};
+use crate::formalism::{JointValues, Mechanism, constraints, dynamics, forces, sensors};
 use crate::info::model_info;
 use model_api::{ConstraintEval, Dynamics, Inputs, ModelInfo, SensorKinematics};
 use model_spec::Model;
@@ -20,7 +20,11 @@ impl NumericModel {
         let info = model_info(&model);
         let params = info.default_parameters();
         let mech = Mechanism::new(&model, |k| params[k]);
-        NumericModel { model, info, lowered: Mutex::new((params, mech)) }
+        NumericModel {
+            model,
+            info,
+            lowered: Mutex::new((params, mech)),
+        }
     }
 
     fn with_mechanism<T>(&self, params: &[f64], f: impl FnOnce(&Mechanism<f64>) -> T) -> T {
@@ -38,22 +42,42 @@ impl Dynamics for NumericModel {
     }
     fn mass_matrix(&self, x: &Inputs, m: &mut [f64]) {
         let [q, _, _] = slot_arrays(x);
-        self.with_mechanism(x.params, |mech| m.copy_from_slice(&dynamics::mass_matrix(mech, &q)));
+        self.with_mechanism(x.params, |mech| {
+            m.copy_from_slice(&dynamics::mass_matrix(mech, &q))
+        });
     }
     fn bias(&self, x: &Inputs, bias: &mut [f64]) {
         let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
-        self.with_mechanism(x.params, |mech| bias.copy_from_slice(&dynamics::inverse_dynamics(mech, jv)));
+        let jv = JointValues {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        };
+        self.with_mechanism(x.params, |mech| {
+            bias.copy_from_slice(&dynamics::inverse_dynamics(mech, jv))
+        });
     }
     fn forces(&self, x: &Inputs, q_forces: &mut [f64]) {
         let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
-        self.with_mechanism(x.params, |mech| q_forces.copy_from_slice(&forces::generalized_forces(&self.model, mech, jv)));
+        let jv = JointValues {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        };
+        self.with_mechanism(x.params, |mech| {
+            q_forces.copy_from_slice(&forces::generalized_forces(&self.model, mech, jv))
+        });
     }
     fn sensors(&self, x: &Inputs, out: &mut [SensorKinematics]) {
         let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
-        let flat = self.with_mechanism(x.params, |mech| sensors::sensor_outputs(&self.model, mech, jv));
+        let jv = JointValues {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        };
+        let flat = self.with_mechanism(x.params, |mech| {
+            sensors::sensor_outputs(&self.model, mech, jv)
+        });
         for (f, o) in flat.iter().zip(out.iter_mut()) {
             sensors::unpack(f, o);
         }
@@ -63,8 +87,14 @@ impl Dynamics for NumericModel {
     }
     fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) {
         let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
-        let c = self.with_mechanism(x.params, |mech| constraints::loop_constraints(&self.model, mech, jv));
+        let jv = JointValues {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        };
+        let c = self.with_mechanism(x.params, |mech| {
+            constraints::loop_constraints(&self.model, mech, jv)
+        });
         out.phi.copy_from_slice(&c.phi);
         out.phi_q.copy_from_slice(&c.phi_q);
         out.phi_t.copy_from_slice(&c.phi_t);
@@ -76,8 +106,14 @@ impl NumericModel {
     /// Mechanical energy at a state: kinetic, gravitational, elastic.
     pub fn energy(&self, x: &Inputs) -> crate::formalism::energy::Energy<f64> {
         let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues { q: &q, qd: &qd, qdd: &qdd };
-        self.with_mechanism(x.params, |mech| crate::formalism::energy::energy(&self.model, mech, jv))
+        let jv = JointValues {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        };
+        self.with_mechanism(x.params, |mech| {
+            crate::formalism::energy::energy(&self.model, mech, jv)
+        })
     }
     pub fn model(&self) -> &Model {
         &self.model

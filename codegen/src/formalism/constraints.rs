@@ -7,7 +7,7 @@
 //! second derivative at q'' = 0 (with the driven accelerations) is -gamma. No symbolic
 //! differentiation is needed, so the numeric engine evaluates exactly the same equations.
 use super::dynamics::JointValues;
-use super::kinematics::{mounted, point_jacobian, world_frames, WorldFrame};
+use super::kinematics::{WorldFrame, mounted, point_jacobian, world_frames};
 use super::mechanism::Mechanism;
 use super::real::Real;
 use super::spatial::Vec3;
@@ -43,24 +43,48 @@ impl<S: Real> Pair<S> {
     }
     /// Row r (0..6) of J_b - J_a: the velocity of b's origin relative to a's.
     fn relative_row(&self, r: usize, nq: usize) -> Vec<S> {
-        (0..nq).map(|c| self.jb[r * nq + c] - self.ja[r * nq + c]).collect()
+        (0..nq)
+            .map(|c| self.jb[r * nq + c] - self.ja[r * nq + c])
+            .collect()
     }
     /// Row r of J_b - J_a@b: b's velocity relative to the point of a where b is.
     fn relative_row_at_b(&self, r: usize, nq: usize) -> Vec<S> {
-        (0..nq).map(|c| self.jb[r * nq + c] - self.ja_at_b[r * nq + c]).collect()
+        (0..nq)
+            .map(|c| self.jb[r * nq + c] - self.ja_at_b[r * nq + c])
+            .collect()
     }
 }
 
 /// Every constraint of the model. `x.qdd` holds zero free accelerations and the driven ones.
-pub fn loop_constraints<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointValues<S>) -> ConstraintOutputs<S> {
+pub fn loop_constraints<S: Real>(
+    model: &Model,
+    mech: &Mechanism<S>,
+    x: JointValues<S>,
+) -> ConstraintOutputs<S> {
     let nq = mech.nq;
     let world = world_frames(mech, x);
-    let zero_free: Vec<S> = (0..x.qd.len()).map(|i| if i < nq { S::zero() } else { x.qd[i] }).collect();
-    let world_t = world_frames(mech, JointValues { q: x.q, qd: &zero_free, qdd: x.qdd });
-    let mut out = ConstraintOutputs { phi: vec![], phi_q: vec![], phi_t: vec![], gamma: vec![] };
+    let zero_free: Vec<S> = (0..x.qd.len())
+        .map(|i| if i < nq { S::zero() } else { x.qd[i] })
+        .collect();
+    let world_t = world_frames(
+        mech,
+        JointValues {
+            q: x.q,
+            qd: &zero_free,
+            qdd: x.qdd,
+        },
+    );
+    let mut out = ConstraintOutputs {
+        phi: vec![],
+        phi_q: vec![],
+        phi_t: vec![],
+        gamma: vec![],
+    };
     for c in &model.constraints {
         let (a, b) = match c {
-            Constraint::Rod { a, b, .. } | Constraint::Ball { a, b, .. } | Constraint::Cut { a, b, .. } => (a, b),
+            Constraint::Rod { a, b, .. }
+            | Constraint::Ball { a, b, .. }
+            | Constraint::Cut { a, b, .. } => (a, b),
         };
         let (ma, mb) = (mech.mount(a), mech.mount(b));
         let (fa, fb) = (mounted(&world, &ma), mounted(&world, &mb));
@@ -91,7 +115,8 @@ fn rod<S: Real>(p: &Pair<S>, length: S, nq: usize, out: &mut ConstraintOutputs<S
     let acc = p.b.acceleration.sub(p.a.acceleration);
     let rows: Vec<Vec<S>> = (0..3).map(|r| p.relative_row(r, nq)).collect();
     out.phi.push(l - length);
-    out.phi_q.extend((0..nq).map(|c| e.0[0] * rows[0][c] + e.0[1] * rows[1][c] + e.0[2] * rows[2][c]));
+    out.phi_q
+        .extend((0..nq).map(|c| e.0[0] * rows[0][c] + e.0[1] * rows[1][c] + e.0[2] * rows[2][c]));
     out.phi_t.push(e.dot(p.b_t.velocity.sub(p.a_t.velocity)));
     let ev = e.dot(v);
     out.gamma.push(-(e.dot(acc) + (v.dot(v) - ev * ev) / l));
@@ -115,20 +140,28 @@ fn cut<S: Real>(p: &Pair<S>, components: &[bool; 6], nq: usize, out: &mut Constr
     let ra = &p.a.rotation;
     let d = p.delta();
     // position: r = Ra^T d, r' = Ra^T (v_b - v_a@b), r'' = Ra^T (d'' - alpha_a x d - 2 w_a x d' + w_a x (w_a x d))
-    let relative_rate = |a: &WorldFrame<S>, b: &WorldFrame<S>| b.velocity.sub(a.velocity).sub(a.angular_velocity.cross(d));
+    let relative_rate = |a: &WorldFrame<S>, b: &WorldFrame<S>| {
+        b.velocity.sub(a.velocity).sub(a.angular_velocity.cross(d))
+    };
     let (wa, dd) = (p.a.angular_velocity, p.b.velocity.sub(p.a.velocity));
-    let acc = p.b.acceleration.sub(p.a.acceleration).sub(p.a.angular_acceleration.cross(d)).sub(wa.cross(dd).scale(S::from_f64(2.0))).add(wa.cross(wa.cross(d)));
+    let acc =
+        p.b.acceleration
+            .sub(p.a.acceleration)
+            .sub(p.a.angular_acceleration.cross(d))
+            .sub(wa.cross(dd).scale(S::from_f64(2.0)))
+            .add(wa.cross(wa.cross(d)));
     let r = ra.tr_mul_vec(d);
     let r_t = ra.tr_mul_vec(relative_rate(&p.a_t, &p.b_t));
     let r_dd = ra.tr_mul_vec(acc);
     let lin: Vec<Vec<S>> = (0..3).map(|i| p.relative_row_at_b(i, nq)).collect();
-    for k in 0..3 {
-        if components[k] {
-            out.phi.push(r.0[k]);
-            out.phi_q.extend((0..nq).map(|c| ra.0[0][k] * lin[0][c] + ra.0[1][k] * lin[1][c] + ra.0[2][k] * lin[2][c]));
-            out.phi_t.push(r_t.0[k]);
-            out.gamma.push(-r_dd.0[k]);
-        }
+    for k in (0..3).filter(|&k| components[k]) {
+        out.phi.push(r.0[k]);
+        out.phi_q.extend(
+            (0..nq)
+                .map(|c| ra.0[0][k] * lin[0][c] + ra.0[1][k] * lin[1][c] + ra.0[2][k] * lin[2][c]),
+        );
+        out.phi_t.push(r_t.0[k]);
+        out.gamma.push(-r_dd.0[k]);
     }
     if !components[3..].iter().any(|c| *c) {
         return;
@@ -140,12 +173,22 @@ fn cut<S: Real>(p: &Pair<S>, components: &[bool; 6], nq: usize, out: &mut Constr
     let omega = p.b.angular_velocity.sub(p.a.angular_velocity);
     let w = rb.tr_mul_vec(omega);
     let w_t = rb.tr_mul_vec(p.b_t.angular_velocity.sub(p.a_t.angular_velocity));
-    let w_dot = rb.tr_mul_vec(p.b.angular_acceleration.sub(p.a.angular_acceleration).sub(p.b.angular_velocity.cross(omega)));
+    let w_dot = rb.tr_mul_vec(
+        p.b.angular_acceleration
+            .sub(p.a.angular_acceleration)
+            .sub(p.b.angular_velocity.cross(omega)),
+    );
     let phi = rel.vee_skew();
     let rate = rel.vee_skew_rate(); // phi' = A w
     let ang: Vec<Vec<S>> = (3..6).map(|i| p.relative_row(i, nq)).collect();
     // J_w = Rb^T (J_b,ang - J_a,ang); phi_q = A J_w
-    let j_w: Vec<Vec<S>> = (0..3).map(|i| (0..nq).map(|c| rb.0[0][i] * ang[0][c] + rb.0[1][i] * ang[1][c] + rb.0[2][i] * ang[2][c]).collect()).collect();
+    let j_w: Vec<Vec<S>> = (0..3)
+        .map(|i| {
+            (0..nq)
+                .map(|c| rb.0[0][i] * ang[0][c] + rb.0[1][i] * ang[1][c] + rb.0[2][i] * ang[2][c])
+                .collect()
+        })
+        .collect();
     let wx = w.skew();
     let phi_dd = rel.mul(&wx.mul(&wx).add(&w_dot.skew())).vee_skew();
     let phi_t = rate.mul_vec(w_t);
@@ -153,7 +196,8 @@ fn cut<S: Real>(p: &Pair<S>, components: &[bool; 6], nq: usize, out: &mut Constr
         if components[3 + k] {
             out.phi.push(phi.0[k]);
             let a = &rate.0[k];
-            out.phi_q.extend((0..nq).map(|c| a[0] * j_w[0][c] + a[1] * j_w[1][c] + a[2] * j_w[2][c]));
+            out.phi_q
+                .extend((0..nq).map(|c| a[0] * j_w[0][c] + a[1] * j_w[1][c] + a[2] * j_w[2][c]));
             out.phi_t.push(phi_t.0[k]);
             out.gamma.push(-phi_dd.0[k]);
         }

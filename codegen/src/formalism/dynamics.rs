@@ -34,13 +34,19 @@ pub fn placement<S: Real>(frame: &Frame<S>, q: &[S]) -> (Mat3<S>, Vec3<S>) {
     match frame.motion {
         FrameMotion::Fixed => (r0, p0),
         FrameMotion::Revolute { axis, slot } => (r0.mul(&Mat3::rotation(axis, q[slot])), p0),
-        FrameMotion::Prismatic { axis, slot } => (r0, p0.add(r0.mul_vec(Vec3::from_f64(axis)).scale(q[slot]))),
+        FrameMotion::Prismatic { axis, slot } => {
+            (r0, p0.add(r0.mul_vec(Vec3::from_f64(axis)).scale(q[slot])))
+        }
     }
 }
 
 /// Forward recursion from the ground. `base_acceleration` is the ground's acceleration
 /// (minus gravity gives the gravity terms of inverse dynamics; zero for sensor kinematics).
-pub fn forward<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, base_acceleration: Vec3<S>) -> Vec<FrameKinematics<S>> {
+pub fn forward<S: Real>(
+    mech: &Mechanism<S>,
+    x: JointValues<S>,
+    base_acceleration: Vec3<S>,
+) -> Vec<FrameKinematics<S>> {
     let mut out: Vec<FrameKinematics<S>> = Vec::with_capacity(mech.frames.len());
     for frame in &mech.frames {
         let (rotation, position) = placement(frame, x.q);
@@ -48,14 +54,22 @@ pub fn forward<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, base_acceleratio
             None => (Vec3::zero(), Vec3::zero(), Vec3::zero(), base_acceleration),
             Some(p) => {
                 let k = &out[p];
-                (k.angular_velocity, k.velocity, k.angular_acceleration, k.acceleration)
+                (
+                    k.angular_velocity,
+                    k.velocity,
+                    k.angular_acceleration,
+                    k.acceleration,
+                )
             }
         };
         let w_in = rotation.tr_mul_vec(w_p); // parent's angular velocity, in this frame
         let mut w = w_in;
         let mut v = rotation.tr_mul_vec(v_p.add(w_p.cross(position)));
         let mut dw = rotation.tr_mul_vec(dw_p);
-        let mut a = rotation.tr_mul_vec(a_p.add(dw_p.cross(position)).add(w_p.cross(w_p.cross(position))));
+        let mut a = rotation.tr_mul_vec(
+            a_p.add(dw_p.cross(position))
+                .add(w_p.cross(w_p.cross(position))),
+        );
         match frame.motion {
             FrameMotion::Fixed => {}
             FrameMotion::Revolute { axis, slot } => {
@@ -68,7 +82,9 @@ pub fn forward<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, base_acceleratio
                 let axis = Vec3::from_f64(axis);
                 let rate = axis.scale(x.qd[slot]);
                 v = v.add(rate);
-                a = a.add(axis.scale(x.qdd[slot])).add(w_in.cross(rate).scale(S::from_f64(2.0)));
+                a = a
+                    .add(axis.scale(x.qdd[slot]))
+                    .add(w_in.cross(rate).scale(S::from_f64(2.0)));
             }
         }
         out.push(FrameKinematics {
@@ -96,17 +112,22 @@ pub fn inverse_dynamics<S: Real>(mech: &Mechanism<S>, x: JointValues<S>) -> Vec<
         let kk = &kin[k];
         if let Some(mp) = &frame.mass {
             let (w, c) = (kk.angular_velocity, mp.com);
-            let a_com = kk.acceleration.add(kk.angular_acceleration.cross(c)).add(w.cross(w.cross(c)));
+            let a_com = kk
+                .acceleration
+                .add(kk.angular_acceleration.cross(c))
+                .add(w.cross(w.cross(c)));
             let f = a_com.scale(mp.mass);
             let i = &mp.inertia;
-            let n_com = i.mul_vec(kk.angular_acceleration).add(w.cross(i.mul_vec(w)));
+            let n_com = i
+                .mul_vec(kk.angular_acceleration)
+                .add(w.cross(i.mul_vec(w)));
             force[k] = force[k].add(f);
             moment[k] = moment[k].add(n_com).add(c.cross(f));
         }
-        if let Some((slot, t)) = project_wrench(frame.motion, moment[k], force[k]) {
-            if slot < mech.nq {
-                tau[slot] = t;
-            }
+        if let Some((slot, t)) = project_wrench(frame.motion, moment[k], force[k])
+            && slot < mech.nq
+        {
+            tau[slot] = t;
         }
         if let Some(p) = frame.parent {
             let f = kk.rotation.mul_vec(force[k]);
@@ -118,7 +139,11 @@ pub fn inverse_dynamics<S: Real>(mech: &Mechanism<S>, x: JointValues<S>) -> Vec<
     tau
 }
 
-fn project_wrench<S: Real>(motion: FrameMotion, moment: Vec3<S>, force: Vec3<S>) -> Option<(usize, S)> {
+fn project_wrench<S: Real>(
+    motion: FrameMotion,
+    moment: Vec3<S>,
+    force: Vec3<S>,
+) -> Option<(usize, S)> {
     match motion {
         FrameMotion::Fixed => None,
         FrameMotion::Revolute { axis, slot } => Some((slot, Vec3::from_f64(axis).dot(moment))),
@@ -136,12 +161,20 @@ struct SpatialInertia<S> {
 
 impl<S: Real> SpatialInertia<S> {
     fn zero() -> Self {
-        SpatialInertia { mass: S::zero(), first_moment: Vec3::zero(), inertia: Mat3([[S::zero(); 3]; 3]) }
+        SpatialInertia {
+            mass: S::zero(),
+            first_moment: Vec3::zero(),
+            inertia: Mat3([[S::zero(); 3]; 3]),
+        }
     }
     /// I_o = I_c - m [c]x^2 (parallel axes).
     fn from_mass(m: S, c: Vec3<S>, i_com: Mat3<S>) -> Self {
         let cx = c.skew();
-        SpatialInertia { mass: m, first_moment: c.scale(m), inertia: i_com.sub(&cx.mul(&cx).scale(m)) }
+        SpatialInertia {
+            mass: m,
+            first_moment: c.scale(m),
+            inertia: i_com.sub(&cx.mul(&cx).scale(m)),
+        }
     }
     fn add(&self, o: &Self) -> Self {
         SpatialInertia {
@@ -152,12 +185,19 @@ impl<S: Real> SpatialInertia<S> {
     }
     /// The same inertia seen from the parent frame (x_parent = r x + p):
     /// I' = R I R^T - [p]x[Rh]x - [Rh]x[p]x - m [p]x^2.
-    fn to_parent(&self, r: &Mat3<S>, p: Vec3<S>) -> Self {
+    fn seen_from_parent(&self, r: &Mat3<S>, p: Vec3<S>) -> Self {
         let rh = r.mul_vec(self.first_moment);
         let (px, rhx) = (p.skew(), rh.skew());
         let rot = r.mul(&self.inertia).mul(&r.transpose());
-        let inertia = rot.sub(&px.mul(&rhx)).sub(&rhx.mul(&px)).sub(&px.mul(&px).scale(self.mass));
-        SpatialInertia { mass: self.mass, first_moment: rh.add(p.scale(self.mass)), inertia }
+        let inertia = rot
+            .sub(&px.mul(&rhx))
+            .sub(&rhx.mul(&px))
+            .sub(&px.mul(&px).scale(self.mass));
+        SpatialInertia {
+            mass: self.mass,
+            first_moment: rh.add(p.scale(self.mass)),
+            inertia,
+        }
     }
     /// Momentum (moment about the origin, linear) of a unit motion of the joint.
     fn momentum(&self, motion: FrameMotion) -> (Vec3<S>, Vec3<S>) {
@@ -183,32 +223,38 @@ pub fn mass_matrix<S: Real>(mech: &Mechanism<S>, q: &[S]) -> Vec<S> {
     let mut composite: Vec<SpatialInertia<S>> = mech
         .frames
         .iter()
-        .map(|f| f.mass.map_or(SpatialInertia::zero(), |m| SpatialInertia::from_mass(m.mass, m.com, m.inertia)))
+        .map(|f| {
+            f.mass.map_or(SpatialInertia::zero(), |m| {
+                SpatialInertia::from_mass(m.mass, m.com, m.inertia)
+            })
+        })
         .collect();
     for k in (0..n).rev() {
         if let Some(p) = mech.frames[k].parent {
             let (r, pos) = &placements[k];
-            let seen = composite[k].to_parent(r, *pos);
+            let seen = composite[k].seen_from_parent(r, *pos);
             composite[p] = composite[p].add(&seen);
         }
     }
     let nq = mech.nq;
     let mut m = vec![S::zero(); nq * nq];
-    for j in 0..n {
-        let col = match mech.frames[j].motion.slot() {
+    for (j, frame) in mech.frames.iter().enumerate() {
+        let col = match frame.motion.slot() {
             Some(s) if s < nq => s,
             _ => continue,
         };
-        let (mut moment, mut force) = composite[j].momentum(mech.frames[j].motion);
+        let (mut moment, mut force) = composite[j].momentum(frame.motion);
         let mut k = j;
         loop {
-            if let Some((row, value)) = project_wrench(mech.frames[k].motion, moment, force) {
-                if row < nq {
-                    m[row * nq + col] = value;
-                    m[col * nq + row] = value;
-                }
+            if let Some((row, value)) = project_wrench(mech.frames[k].motion, moment, force)
+                && row < nq
+            {
+                m[row * nq + col] = value;
+                m[col * nq + row] = value;
             }
-            let Some(p) = mech.frames[k].parent else { break };
+            let Some(p) = mech.frames[k].parent else {
+                break;
+            };
             let (r, pos) = &placements[k];
             force = r.mul_vec(force);
             moment = r.mul_vec(moment).add(pos.cross(force));

@@ -1,7 +1,7 @@
 //! Mechanical energy: kinetic, gravitational and elastic (the springs of the force elements).
 //! Used to check conservation and that the force elements are the gradients of their
 //! potentials.
-use super::dynamics::{forward, JointValues};
+use super::dynamics::{JointValues, forward};
 use super::kinematics::{mounted, world_frames};
 use super::mechanism::Mechanism;
 use super::real::Real;
@@ -39,27 +39,60 @@ pub fn energy<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointValues<S>) ->
     for element in &model.forces {
         elastic = elastic + elastic_energy(element, mech, &world, x) * half;
     }
-    Energy { kinetic, gravity, elastic }
+    Energy {
+        kinetic,
+        gravity,
+        elastic,
+    }
 }
 
 /// Twice the elastic energy of one force element.
-fn elastic_energy<S: Real>(element: &ForceElement, mech: &Mechanism<S>, world: &[super::kinematics::WorldFrame<S>], x: JointValues<S>) -> S {
+fn elastic_energy<S: Real>(
+    element: &ForceElement,
+    mech: &Mechanism<S>,
+    world: &[super::kinematics::WorldFrame<S>],
+    x: JointValues<S>,
+) -> S {
     match element {
-        ForceElement::SpringDamper { a, b, stiffness, free_length, .. } => {
-            let (pa, pb) = (mounted(world, &mech.mount(a)), mounted(world, &mech.mount(b)));
+        ForceElement::SpringDamper {
+            a,
+            b,
+            stiffness,
+            free_length,
+            ..
+        } => {
+            let (pa, pb) = (
+                mounted(world, &mech.mount(a)),
+                mounted(world, &mech.mount(b)),
+            );
             let d = pb.origin.sub(pa.origin);
             let stretch = d.dot(d).sqrt() - mech.lower(free_length);
             mech.lower(stiffness) * stretch * stretch
         }
-        ForceElement::Bushing { a, b, stiffness, rotational_stiffness, .. } => {
-            let (fa, fb) = (mounted(world, &mech.mount(a)), mounted(world, &mech.mount(b)));
+        ForceElement::Bushing {
+            a,
+            b,
+            stiffness,
+            rotational_stiffness,
+            ..
+        } => {
+            let (fa, fb) = (
+                mounted(world, &mech.mount(a)),
+                mounted(world, &mech.mount(b)),
+            );
             let d = fa.rotation.tr_mul_vec(fb.origin.sub(fa.origin));
             let theta = fa.rotation.transpose().mul(&fb.rotation).vee_skew().0;
             (0..3).fold(S::zero(), |e, i| {
-                e + mech.lower(&stiffness[i]) * d.0[i] * d.0[i] + mech.lower(&rotational_stiffness[i]) * theta[i] * theta[i]
+                e + mech.lower(&stiffness[i]) * d.0[i] * d.0[i]
+                    + mech.lower(&rotational_stiffness[i]) * theta[i] * theta[i]
             })
         }
-        ForceElement::JointSpringDamper { coordinate, stiffness, rest, .. } => {
+        ForceElement::JointSpringDamper {
+            coordinate,
+            stiffness,
+            rest,
+            ..
+        } => {
             let slot = mech.coordinate_slot[*coordinate];
             let s = x.q[slot] - mech.lower(rest);
             mech.lower(stiffness) * s * s

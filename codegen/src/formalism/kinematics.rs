@@ -1,6 +1,6 @@
 //! Ground-frame kinematics of frames and mounted points: what sensors report and what force
 //! elements need, and the transpose of point Jacobians (generalised forces of a wrench).
-use super::dynamics::{forward, JointValues};
+use super::dynamics::{JointValues, forward};
 use super::mechanism::{FrameMotion, Mechanism, Mount};
 use super::real::Real;
 use super::spatial::{Mat3, Vec3};
@@ -19,7 +19,14 @@ pub struct WorldFrame<S> {
 impl<S: Real> WorldFrame<S> {
     fn ground() -> Self {
         let z = Vec3::zero();
-        WorldFrame { rotation: Mat3::identity(), origin: z, angular_velocity: z, velocity: z, angular_acceleration: z, acceleration: z }
+        WorldFrame {
+            rotation: Mat3::identity(),
+            origin: z,
+            angular_velocity: z,
+            velocity: z,
+            angular_acceleration: z,
+            acceleration: z,
+        }
     }
 }
 
@@ -29,7 +36,9 @@ pub fn world_frames<S: Real>(mech: &Mechanism<S>, x: JointValues<S>) -> Vec<Worl
     let local = forward(mech, x, Vec3::zero());
     let mut out: Vec<WorldFrame<S>> = Vec::with_capacity(local.len());
     for (k, l) in local.iter().enumerate() {
-        let parent = mech.frames[k].parent.map_or(WorldFrame::ground(), |p| out[p]);
+        let parent = mech.frames[k]
+            .parent
+            .map_or(WorldFrame::ground(), |p| out[p]);
         let rotation = parent.rotation.mul(&l.rotation);
         out.push(WorldFrame {
             rotation,
@@ -54,7 +63,10 @@ pub fn mounted<S: Real>(world: &[WorldFrame<S>], m: &Mount<S>) -> WorldFrame<S> 
         angular_velocity: w,
         velocity: f.velocity.add(w.cross(r)),
         angular_acceleration: f.angular_acceleration,
-        acceleration: f.acceleration.add(f.angular_acceleration.cross(r)).add(w.cross(w.cross(r))),
+        acceleration: f
+            .acceleration
+            .add(f.angular_acceleration.cross(r))
+            .add(w.cross(w.cross(r))),
     }
 }
 
@@ -68,12 +80,18 @@ fn moving_joints<'a, S: Real>(
     mech.ancestors(frame).filter_map(move |k| {
         let w = &world[k];
         match mech.frames[k].motion {
-            FrameMotion::Revolute { axis, slot } if slot < mech.nq => {
-                Some((slot, true, w.rotation.mul_vec(Vec3::from_f64(axis)), w.origin))
-            }
-            FrameMotion::Prismatic { axis, slot } if slot < mech.nq => {
-                Some((slot, false, w.rotation.mul_vec(Vec3::from_f64(axis)), w.origin))
-            }
+            FrameMotion::Revolute { axis, slot } if slot < mech.nq => Some((
+                slot,
+                true,
+                w.rotation.mul_vec(Vec3::from_f64(axis)),
+                w.origin,
+            )),
+            FrameMotion::Prismatic { axis, slot } if slot < mech.nq => Some((
+                slot,
+                false,
+                w.rotation.mul_vec(Vec3::from_f64(axis)),
+                w.origin,
+            )),
             _ => None,
         }
     })
@@ -81,11 +99,20 @@ fn moving_joints<'a, S: Real>(
 
 /// The 6 x nq Jacobian (row-major, [linear; angular]) of a point at ground position `point`
 /// moving with `frame`.
-pub fn point_jacobian<S: Real>(mech: &Mechanism<S>, world: &[WorldFrame<S>], frame: Option<usize>, point: Vec3<S>) -> Vec<S> {
+pub fn point_jacobian<S: Real>(
+    mech: &Mechanism<S>,
+    world: &[WorldFrame<S>],
+    frame: Option<usize>,
+    point: Vec3<S>,
+) -> Vec<S> {
     let nq = mech.nq;
     let mut j = vec![S::zero(); 6 * nq];
     for (slot, revolute, axis, origin) in moving_joints(mech, world, frame) {
-        let (lin, ang) = if revolute { (axis.cross(point.sub(origin)), axis) } else { (axis, Vec3::zero()) };
+        let (lin, ang) = if revolute {
+            (axis.cross(point.sub(origin)), axis)
+        } else {
+            (axis, Vec3::zero())
+        };
         for r in 0..3 {
             j[r * nq + slot] = lin.0[r];
             j[(r + 3) * nq + slot] = ang.0[r];
@@ -106,7 +133,11 @@ pub fn apply_wrench<S: Real>(
     q_forces: &mut [S],
 ) {
     for (slot, revolute, axis, origin) in moving_joints(mech, world, frame) {
-        let work = if revolute { axis.dot(point.sub(origin).cross(force).add(torque)) } else { axis.dot(force) };
+        let work = if revolute {
+            axis.dot(point.sub(origin).cross(force).add(torque))
+        } else {
+            axis.dot(force)
+        };
         q_forces[slot] = q_forces[slot] + work;
     }
 }

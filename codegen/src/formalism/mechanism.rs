@@ -89,12 +89,20 @@ impl<S: Real> Mechanism<S> {
                     }
                 })
                 .collect();
-            let motions = if motions.is_empty() { vec![FrameMotion::Fixed] } else { motions };
+            let motions = if motions.is_empty() {
+                vec![FrameMotion::Fixed]
+            } else {
+                motions
+            };
             for (k, motion) in motions.iter().enumerate() {
                 let first = k == 0;
                 frames.push(Frame {
                     parent,
-                    offset_rotation: if first { offset_rotation } else { Mat3::identity() },
+                    offset_rotation: if first {
+                        offset_rotation
+                    } else {
+                        Mat3::identity()
+                    },
                     offset_position: if first { offset_position } else { Vec3::zero() },
                     motion: *motion,
                     mass: None,
@@ -102,7 +110,8 @@ impl<S: Real> Mechanism<S> {
                 parent = Some(frames.len() - 1);
             }
             let i = &body.inertia;
-            let [xx, yy, zz, xy, xz, yz] = [&i.ixx, &i.iyy, &i.izz, &i.ixy, &i.ixz, &i.iyz].map(|e| lower(e));
+            let [xx, yy, zz, xy, xz, yz] =
+                [&i.ixx, &i.iyy, &i.izz, &i.ixy, &i.ixz, &i.iyz].map(lower);
             let last = frames.len() - 1;
             frames[last].mass = Some(MassProperties {
                 mass: lower(&body.mass),
@@ -130,7 +139,11 @@ impl<S: Real> Mechanism<S> {
     /// A frame fixed on a body (or the ground).
     pub fn mount(&self, a: &Attachment) -> Mount<S> {
         let (rotation, position) = placement(&a.placement, &|e| self.lower(e));
-        Mount { frame: a.body.map(|b| self.body_frame[b]), rotation, position }
+        Mount {
+            frame: a.body.map(|b| self.body_frame[b]),
+            rotation,
+            position,
+        }
     }
 
     /// Frames from `frame` to the root (inclusive).
@@ -204,6 +217,8 @@ fn placement<S: Real>(p: &Placement, lower: &impl Fn(&Expr) -> S) -> (Mat3<S>, V
     let rotation = p
         .rotations
         .iter()
-        .fold(Mat3::identity(), |r, (axis, angle): &(Axis, Expr)| r.mul(&Mat3::rotation(axis.vector(), lower(angle))));
+        .fold(Mat3::identity(), |r, (axis, angle): &(Axis, Expr)| {
+            r.mul(&Mat3::rotation(axis.vector(), lower(angle)))
+        });
     (rotation, Vec3(p.position.clone().map(|e| lower(&e))))
 }

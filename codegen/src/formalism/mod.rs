@@ -6,8 +6,8 @@ pub mod forces;
 pub mod kinematics;
 pub mod mechanism;
 pub mod real;
-pub mod spatial;
 pub mod sensors;
+pub mod spatial;
 
 pub use dynamics::JointValues;
 pub use mechanism::Mechanism;

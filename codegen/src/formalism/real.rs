@@ -5,7 +5,12 @@ use crate::symbolic::Sym;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 pub trait Real:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
 {
     fn from_f64(x: f64) -> Self;
     fn sin(self) -> Self;

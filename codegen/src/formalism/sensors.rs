@@ -12,13 +12,20 @@ pub const SENSOR_HEADER: usize = 24;
 
 /// Flat outputs of every sensor. `x.qdd` must hold zero free accelerations (and the driven
 /// accelerations), so the accelerations are the bias J' q'.
-pub fn sensor_outputs<S: Real>(model: &Model, mech: &Mechanism<S>, x: JointValues<S>) -> Vec<Vec<S>> {
+pub fn sensor_outputs<S: Real>(
+    model: &Model,
+    mech: &Mechanism<S>,
+    x: JointValues<S>,
+) -> Vec<Vec<S>> {
     let world = world_frames(mech, x);
     model
         .sensors
         .iter()
         .map(|s| {
-            let mount = mech.mount(&Attachment { body: s.body, placement: s.placement.clone() });
+            let mount = mech.mount(&Attachment {
+                body: s.body,
+                placement: s.placement.clone(),
+            });
             let k = mounted(&world, &mount);
             let mut out = Vec::with_capacity(SENSOR_HEADER + 6 * mech.nq);
             out.extend(k.origin.0);

@@ -8,6 +8,8 @@ pub struct Vec3<S>(pub [S; 3]);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mat3<S>(pub [[S; 3]; 3]);
 
+// Named methods rather than operator traits: they read as the formulas they implement.
+#[allow(clippy::should_implement_trait)]
 impl<S: Real> Vec3<S> {
     pub fn zero() -> Self {
         Vec3([S::zero(); 3])
@@ -32,7 +34,11 @@ impl<S: Real> Vec3<S> {
     }
     pub fn cross(self, o: Self) -> Self {
         let (a, b) = (self.0, o.0);
-        Vec3([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+        Vec3([
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ])
     }
     /// The cross-product matrix [v]x, so that [v]x w = v x w.
     pub fn skew(self) -> Mat3<S> {
@@ -42,6 +48,7 @@ impl<S: Real> Vec3<S> {
     }
 }
 
+#[allow(clippy::should_implement_trait)]
 impl<S: Real> Mat3<S> {
     pub fn identity() -> Self {
         let (o, l) = (S::zero(), S::one());
@@ -58,7 +65,11 @@ impl<S: Real> Mat3<S> {
     }
     pub fn mul(&self, o: &Self) -> Self {
         let (a, b) = (&self.0, &o.0);
-        Mat3([0, 1, 2].map(|i| [0, 1, 2].map(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])))
+        Mat3(
+            [0, 1, 2].map(|i| {
+                [0, 1, 2].map(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
+            }),
+        )
     }
     pub fn transpose(&self) -> Self {
         let m = &self.0;
@@ -76,13 +87,19 @@ impl<S: Real> Mat3<S> {
     /// (R32 - R23, R13 - R31, R21 - R12) / 2: the rotation vector of R to first order.
     pub fn vee_skew(&self) -> Vec3<S> {
         let (m, h) = (&self.0, S::from_f64(0.5));
-        Vec3([(m[2][1] - m[1][2]) * h, (m[0][2] - m[2][0]) * h, (m[1][0] - m[0][1]) * h])
+        Vec3([
+            (m[2][1] - m[1][2]) * h,
+            (m[0][2] - m[2][0]) * h,
+            (m[1][0] - m[0][1]) * h,
+        ])
     }
     /// A with d/dt vee_skew(R) = A w when R' = R [w]x (w in the rotated frame): its column k
     /// is vee_skew(R [e_k]x), since vee_skew is linear.
     pub fn vee_skew_rate(&self) -> Mat3<S> {
         let unit = |k: usize| Vec3([0, 1, 2].map(|i| if i == k { S::one() } else { S::zero() }));
-        let cols: Vec<Vec3<S>> = (0..3).map(|k| self.mul(&unit(k).skew()).vee_skew()).collect();
+        let cols: Vec<Vec3<S>> = (0..3)
+            .map(|k| self.mul(&unit(k).skew()).vee_skew())
+            .collect();
         Mat3([0, 1, 2].map(|i| [cols[0].0[i], cols[1].0[i], cols[2].0[i]]))
     }
     /// Rotation by `angle` about a unit axis (Rodrigues). Elementary axes give the familiar
@@ -95,7 +112,9 @@ impl<S: Real> Mat3<S> {
             [0.0, 0.0, 1.0] => rot_z(s, c),
             _ => {
                 let k = Vec3::from_f64(axis).skew();
-                Mat3::identity().add(&k.scale(s)).add(&k.mul(&k).scale(S::one() - c))
+                Mat3::identity()
+                    .add(&k.scale(s))
+                    .add(&k.mul(&k).scale(S::one() - c))
             }
         }
     }

@@ -195,7 +195,9 @@ pub fn operands(node: Node) -> impl Iterator<Item = Sym> {
     let (a, b) = match node {
         Node::Const(_) | Node::Input(_) => (None, None),
         Node::Neg(a) | Node::F1(_, a) => (Some(a), None),
-        Node::Add(a, b) | Node::Mul(a, b) | Node::Div(a, b) | Node::F2(_, a, b) => (Some(a), Some(b)),
+        Node::Add(a, b) | Node::Mul(a, b) | Node::Div(a, b) | Node::F2(_, a, b) => {
+            (Some(a), Some(b))
+        }
     };
     a.into_iter().chain(b)
 }

@@ -1,5 +1,5 @@
 //! Simplifying constructors: every rule here keeps a term known to be zero out of the graph.
-use super::{with_graph, Fn1, Fn2, Graph, Node, Sym};
+use super::{Fn1, Fn2, Graph, Node, Sym, with_graph};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 impl Graph {
@@ -42,9 +42,11 @@ impl Graph {
         // c1 x + c2 x = (c1 + c2) x, which also gives x - x = 0
         let (ca, ra) = self.split_coefficient(a);
         let (cb, rb) = self.split_coefficient(b);
-        if ra.is_some() && ra == rb {
+        if let Some(x) = ra
+            && ra == rb
+        {
             let c = self.constant_node(ca + cb);
-            return self.mul(c, ra.unwrap());
+            return self.mul(c, x);
         }
         if let Some(one) = self.pythagoras(a, b) {
             return one;
@@ -73,7 +75,9 @@ impl Graph {
             _ => None,
         };
         match (square_of(self, ra), square_of(self, rb)) {
-            (Some((fa, xa)), Some((fb, xb))) if xa == xb && fa != fb => Some(self.constant_node(ca)),
+            (Some((fa, xa)), Some((fb, xb))) if xa == xb && fa != fb => {
+                Some(self.constant_node(ca))
+            }
             _ => None,
         }
     }
@@ -127,11 +131,11 @@ impl Graph {
         if self.is(a, 0.0) {
             return a;
         }
-        if let Some(y) = self.constant(b) {
-            if y != 0.0 {
-                let inv = self.constant_node(1.0 / y);
-                return self.mul(inv, a);
-            }
+        if let Some(y) = self.constant(b)
+            && y != 0.0
+        {
+            let inv = self.constant_node(1.0 / y);
+            return self.mul(inv, a);
         }
         if a == b {
             return self.constant_node(1.0);
@@ -219,13 +223,33 @@ mod tests {
             let x = Sym::input(Input::Q(0));
             let zero = Sym::constant(0.0);
             let one = Sym::constant(1.0);
-            (x * zero + x * one, x - x, Sym::constant(2.0) * Sym::constant(3.0), x + x, -(-x))
+            (
+                x * zero + x * one,
+                x - x,
+                Sym::constant(2.0) * Sym::constant(3.0),
+                x + x,
+                -(-x),
+            )
         });
-        let x = Sym(g.nodes().iter().position(|n| *n == Node::Input(Input::Q(0))).unwrap() as u32);
+        let x = Sym(g
+            .nodes()
+            .iter()
+            .position(|n| *n == Node::Input(Input::Q(0)))
+            .unwrap() as u32);
         assert_eq!(a, x);
         assert_eq!(g.constant(b), Some(0.0));
         assert_eq!(g.constant(c), Some(6.0));
-        assert_eq!(g.node(d), Node::Mul(Sym(g.nodes().iter().position(|n| *n == Node::Const(2f64.to_bits())).unwrap() as u32), x));
+        assert_eq!(
+            g.node(d),
+            Node::Mul(
+                Sym(g
+                    .nodes()
+                    .iter()
+                    .position(|n| *n == Node::Const(2f64.to_bits()))
+                    .unwrap() as u32),
+                x
+            )
+        );
         assert_eq!(e, x);
     }
 

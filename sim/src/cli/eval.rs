@@ -1,11 +1,11 @@
 //! `tram eval MODEL --state STATE.json [--engine ...] [--bench N]`: the equations of a model at
 //! a state, as JSON.
-use super::models::ModelArg;
 use super::CliError;
+use super::models::ModelArg;
 use codegen::{InterpretedModel, NumericModel};
 use model_api::{Dynamics, Inputs, SensorKinematics};
 use serde::Deserialize;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -57,7 +57,13 @@ pub struct State {
 
 impl State {
     pub fn inputs(&self) -> Inputs<'_> {
-        Inputs { q: &self.q, qd: &self.qd, driven: &self.driven, t: self.t, params: &self.params }
+        Inputs {
+            q: &self.q,
+            qd: &self.qd,
+            driven: &self.driven,
+            t: self.t,
+            params: &self.params,
+        }
     }
 }
 
@@ -73,13 +79,18 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     if let Some(n) = args.bench {
         out.insert("bench".into(), bench(&arg, &state, n.max(1))?);
     }
-    println!("{}", serde_json::to_string_pretty(&Value::Object(out)).expect("JSON of numbers"));
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&Value::Object(out)).expect("JSON of numbers")
+    );
     Ok(())
 }
 
 pub fn make_engine(arg: &ModelArg, engine: Engine) -> Result<Box<dyn Dynamics>, CliError> {
     Ok(match (engine, arg) {
-        (Engine::Generated, ModelArg::Compiled(name)) => generated::by_name(name).expect("listed model"),
+        (Engine::Generated, ModelArg::Compiled(name)) => {
+            generated::by_name(name).expect("listed model")
+        }
         (Engine::Generated, ModelArg::File(p)) => {
             return Err(CliError::input(format!(
                 "{} is not compiled in: use --engine numeric or --engine interpreted (or add it to model-spec/models/ and rebuild)",
@@ -95,8 +106,11 @@ fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, Cli
     let file: StateFile = match path {
         None => StateFile::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| CliError::input(format!("cannot read {}: {e}", p.display())))?;
-            serde_json::from_str(&text).map_err(|e| CliError::input(format!("{}:{}:{}: {e}", p.display(), e.line(), e.column())))?
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError::input(format!("cannot read {}: {e}", p.display())))?;
+            serde_json::from_str(&text).map_err(|e| {
+                CliError::input(format!("{}:{}:{}: {e}", p.display(), e.line(), e.column()))
+            })?
         }
     };
     let info = model.info();
@@ -122,7 +136,11 @@ fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, Cli
             return Err(CliError::input(format!(
                 "unknown runtime parameter `{name}` for model `{}` (runtime parameters: {})",
                 info.name,
-                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
             )));
         };
         params[k] = value;
@@ -130,9 +148,18 @@ fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, Cli
     let nd = info.driven.len();
     let driven = file.driven.unwrap_or_else(|| vec![[0.0; 3]; nd]);
     if driven.len() != nd {
-        return Err(CliError::input(format!("`driven` has {} entries but the model has {nd} driven coordinates", driven.len())));
+        return Err(CliError::input(format!(
+            "`driven` has {} entries but the model has {nd} driven coordinates",
+            driven.len()
+        )));
     }
-    Ok(State { q, qd, t: file.t.unwrap_or(0.0), params, driven })
+    Ok(State {
+        q,
+        qd,
+        t: file.t.unwrap_or(0.0),
+        params,
+        driven,
+    })
 }
 
 fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
@@ -170,7 +197,11 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
 /// Nanoseconds per evaluation of M and bias together, for each engine available, in one run.
 fn bench(arg: &ModelArg, state: &State, n: usize) -> Result<Value, CliError> {
     let mut out = Map::new();
-    for (key, engine) in [("generated_ns", Engine::Generated), ("numeric_ns", Engine::Numeric), ("interpreted_ns", Engine::Interpreted)] {
+    for (key, engine) in [
+        ("generated_ns", Engine::Generated),
+        ("numeric_ns", Engine::Numeric),
+        ("interpreted_ns", Engine::Interpreted),
+    ] {
         let value = match make_engine(arg, engine) {
             Ok(model) => json!(time_mass_and_bias(model.as_ref(), state, n)),
             Err(_) => Value::Null,

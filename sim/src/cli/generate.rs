@@ -24,7 +24,11 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
     }
     if args.stats {
         let table: String = generated.stats.iter().map(|s| format!("{s}\n")).collect();
-        if args.output.is_some() { print!("{table}") } else { eprint!("{table}") }
+        if args.output.is_some() {
+            print!("{table}")
+        } else {
+            eprint!("{table}")
+        }
     }
     Ok(())
 }

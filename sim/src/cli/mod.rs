@@ -19,15 +19,27 @@ pub struct CliError {
 impl CliError {
     /// Bad input from the user (exit code 2).
     pub fn input(message: impl Into<String>) -> Self {
-        CliError { code: 2, message: message.into(), formatted: false }
+        CliError {
+            code: 2,
+            message: message.into(),
+            formatted: false,
+        }
     }
     /// Spec diagnostics, already formatted with file:line:column (exit code 2).
     pub fn diagnostics(text: impl Into<String>) -> Self {
-        CliError { code: 2, message: text.into(), formatted: true }
+        CliError {
+            code: 2,
+            message: text.into(),
+            formatted: true,
+        }
     }
     /// A failure while running (exit code 1).
     pub fn failure(message: impl Into<String>) -> Self {
-        CliError { code: 1, message: message.into(), formatted: false }
+        CliError {
+            code: 1,
+            message: message.into(),
+            formatted: false,
+        }
     }
 }
 
@@ -39,7 +51,9 @@ impl fmt::Display for CliError {
 
 /// Writes a file under a temporary name, then renames it: no partial output on failure.
 pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
-    let name = path.file_name().ok_or_else(|| CliError::input(format!("{} is not a file path", path.display())))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| CliError::input(format!("{} is not a file path", path.display())))?;
     let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
     std::fs::write(&tmp, bytes)
         .and_then(|_| std::fs::rename(&tmp, path))

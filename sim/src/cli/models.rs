@@ -2,13 +2,23 @@
 use super::CliError;
 
 pub fn run() -> Result<(), CliError> {
-    println!("{:<20} {:>4} {:>11} {:>4}  coordinates", "model", "nq", "constraints", "dof");
+    println!(
+        "{:<20} {:>4} {:>11} {:>4}  coordinates",
+        "model", "nq", "constraints", "dof"
+    );
     for &(name, _, make) in generated::MODELS {
         let model = make();
         let info = model.info();
         let m = model.constraint_count();
         let dof = info.nq().saturating_sub(m);
-        println!("{:<20} {:>4} {:>11} {:>4}  {}", name, info.nq(), m, dof, info.coordinates.join(" "));
+        println!(
+            "{:<20} {:>4} {:>11} {:>4}  {}",
+            name,
+            info.nq(),
+            m,
+            dof,
+            info.coordinates.join(" ")
+        );
     }
     Ok(())
 }
@@ -38,7 +48,9 @@ impl ModelArg {
     pub fn spec(&self) -> Result<model_spec::Model, CliError> {
         let path = match self {
             ModelArg::File(p) => p.clone(),
-            ModelArg::Compiled(name) => generated::spec_path(name).expect("compiled models have a spec").into(),
+            ModelArg::Compiled(name) => generated::spec_path(name)
+                .expect("compiled models have a spec")
+                .into(),
         };
         super::check::load(&path)
     }
