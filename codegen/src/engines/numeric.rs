@@ -27,12 +27,23 @@ impl NumericModel {
         }
     }
 
-    fn with_mechanism<T>(&self, params: &[f64], f: impl FnOnce(&Mechanism<f64>) -> T) -> T {
+    /// Runs a formalism function at the state `x` (joint arrays by slot, mechanism lowered for
+    /// `x.params`).
+    fn at<T>(&self, x: &Inputs, f: impl FnOnce(&Mechanism<f64>, JointValues<f64>) -> T) -> T {
+        let [q, qd, qdd] = slot_arrays(x);
+        let jv = JointValues {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        };
         let mut cache = self.lowered.lock().unwrap_or_else(|e| e.into_inner());
-        if cache.0 != params {
-            *cache = (params.to_vec(), Mechanism::new(&self.model, |k| params[k]));
+        if cache.0 != x.params {
+            *cache = (
+                x.params.to_vec(),
+                Mechanism::new(&self.model, |k| x.params[k]),
+            );
         }
-        f(&cache.1)
+        f(&cache.1, jv)
     }
 }
 
@@ -41,43 +52,22 @@ impl Dynamics for NumericModel {
         &self.info
     }
     fn mass_matrix(&self, x: &Inputs, m: &mut [f64]) {
-        let [q, _, _] = slot_arrays(x);
-        self.with_mechanism(x.params, |mech| {
-            m.copy_from_slice(&dynamics::mass_matrix(mech, &q))
+        self.at(x, |mech, x| {
+            m.copy_from_slice(&dynamics::mass_matrix(mech, x.q))
         });
     }
     fn bias(&self, x: &Inputs, bias: &mut [f64]) {
-        let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues {
-            q: &q,
-            qd: &qd,
-            qdd: &qdd,
-        };
-        self.with_mechanism(x.params, |mech| {
-            bias.copy_from_slice(&dynamics::inverse_dynamics(mech, jv))
+        self.at(x, |mech, x| {
+            bias.copy_from_slice(&dynamics::inverse_dynamics(mech, x))
         });
     }
     fn forces(&self, x: &Inputs, q_forces: &mut [f64]) {
-        let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues {
-            q: &q,
-            qd: &qd,
-            qdd: &qdd,
-        };
-        self.with_mechanism(x.params, |mech| {
-            q_forces.copy_from_slice(&forces::generalized_forces(&self.model, mech, jv))
+        self.at(x, |mech, x| {
+            q_forces.copy_from_slice(&forces::generalized_forces(&self.model, mech, x))
         });
     }
     fn sensors(&self, x: &Inputs, out: &mut [SensorKinematics]) {
-        let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues {
-            q: &q,
-            qd: &qd,
-            qdd: &qdd,
-        };
-        let flat = self.with_mechanism(x.params, |mech| {
-            sensors::sensor_outputs(&self.model, mech, jv)
-        });
+        let flat = self.at(x, |mech, x| sensors::sensor_outputs(&self.model, mech, x));
         for (f, o) in flat.iter().zip(out.iter_mut()) {
             sensors::unpack(f, o);
         }
@@ -86,14 +76,8 @@ impl Dynamics for NumericModel {
         self.model.constraint_equations()
     }
     fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) {
-        let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues {
-            q: &q,
-            qd: &qd,
-            qdd: &qdd,
-        };
-        let c = self.with_mechanism(x.params, |mech| {
-            constraints::loop_constraints(&self.model, mech, jv)
+        let c = self.at(x, |mech, x| {
+            constraints::loop_constraints(&self.model, mech, x)
         });
         out.phi.copy_from_slice(&c.phi);
         out.phi_q.copy_from_slice(&c.phi_q);
@@ -105,14 +89,8 @@ impl Dynamics for NumericModel {
 impl NumericModel {
     /// Mechanical energy at a state: kinetic, gravitational, elastic.
     pub fn energy(&self, x: &Inputs) -> crate::formalism::energy::Energy<f64> {
-        let [q, qd, qdd] = slot_arrays(x);
-        let jv = JointValues {
-            q: &q,
-            qd: &qd,
-            qdd: &qdd,
-        };
-        self.with_mechanism(x.params, |mech| {
-            crate::formalism::energy::energy(&self.model, mech, jv)
+        self.at(x, |mech, x| {
+            crate::formalism::energy::energy(&self.model, mech, x)
         })
     }
     pub fn model(&self) -> &Model {

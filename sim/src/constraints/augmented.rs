@@ -256,15 +256,7 @@ impl Augmented {
                 break;
             }
         }
-        Err(ConstraintError::NotConverged {
-            t,
-            residual_norm: if residual.is_finite() {
-                residual
-            } else {
-                f64::INFINITY
-            },
-            iterations: self.options.max_iterations,
-        })
+        Err(ConstraintError::not_converged(t, residual, self.options.max_iterations))
     }
 
     /// Project q' onto `Phi_q q' + Phi_t = 0` (metric from [`AugmentedOptions::velocity_projection`]).

@@ -33,6 +33,14 @@ pub enum ConstraintError {
     InvalidInput { what: String },
 }
 
+impl ConstraintError {
+    /// Newton did not converge; a non-finite residual is reported as infinite.
+    pub fn not_converged(t: f64, residual: f64, iterations: usize) -> Self {
+        let residual_norm = if residual.is_finite() { residual } else { f64::INFINITY };
+        ConstraintError::NotConverged { t, residual_norm, iterations }
+    }
+}
+
 impl fmt::Display for ConstraintError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -382,15 +382,7 @@ impl Reducer {
                 break;
             }
         }
-        Err(ConstraintError::NotConverged {
-            t,
-            residual_norm: if residual.is_finite() {
-                residual
-            } else {
-                f64::INFINITY
-            },
-            iterations: self.options.max_iterations,
-        })
+        Err(ConstraintError::not_converged(t, residual, self.options.max_iterations))
     }
 
     /// Dependent rates from `Phi_u u' = -Phi_v v' - Phi_t`, the independent rates held fixed.
