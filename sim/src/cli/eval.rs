@@ -1,8 +1,15 @@
-//! `tram eval MODEL --state STATE.json [--engine ...] [--bench N]`: the equations of a model at
-//! a state, as JSON.
+//! `tram eval MODEL --state STATE.json [--engine ...] [--bench N] [--reduced [--independent ...]]`:
+//! the equations of a model at a state, as JSON.
+//!
+//! For a model with loop-closure constraints the output adds `phi`, `phi_q` (rows), `phi_t` and
+//! `gamma`. `--reduced` first assembles the state with the coordinate-partitioning [`Reducer`]
+//! (the dependent coordinates and rates solved from the independent ones given) and adds the
+//! reduced equations: `independent`, `dependent`, `M_reduced`, `Q_reduced`, `lambda`, `qdd`.
 use super::models::ModelArg;
 use super::CliError;
 use codegen::{InterpretedModel, NumericModel};
+use model_api::ConstraintEval;
+use crate::constraints::{ConstrainedSystem, Reducer, ReducerOptions, TimeInputs};
 use model_api::{Dynamics, Inputs, SensorKinematics};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -34,6 +41,14 @@ pub struct EvalArgs {
     /// Time M and bias together over N evaluations with every available engine.
     #[arg(long)]
     pub bench: Option<usize>,
+    /// Assemble the state (solve the dependent coordinates and rates from the independent ones)
+    /// and print the reduced equations M~ v'' = Q~, the multipliers and q''.
+    #[arg(long)]
+    pub reduced: bool,
+    /// With --reduced: coordinates to keep independent (comma-separated names, e.g. a crank
+    /// angle); the others are chosen by pivoting on Phi_q.
+    #[arg(long, value_delimiter = ',', requires = "reduced")]
+    pub independent: Vec<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -68,8 +83,12 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         ModelArg::File(_) => Engine::Numeric,
     });
     let model = make_engine(&arg, engine)?;
-    let state = read_state(args.state.as_ref(), model.as_ref())?;
+    let mut state = read_state(args.state.as_ref(), model.as_ref())?;
+    let reduced = if args.reduced { Some(reduce(model.as_ref(), &mut state, &args.independent)?) } else { None };
     let mut out = evaluate(model.as_ref(), &state);
+    if let Some(reduced) = reduced {
+        out.extend(reduced);
+    }
     if let Some(n) = args.bench {
         out.insert("bench".into(), bench(&arg, &state, n.max(1))?);
     }
@@ -164,7 +183,100 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
     out.insert("bias".into(), json!(bias));
     out.insert("forces".into(), json!(forces));
     out.insert("sensors".into(), Value::Object(sensor_json));
+    let nc = model.constraint_count();
+    if nc > 0 {
+        let mut c = ConstraintEval::new(nc, nq);
+        model.constraints(&x, &mut c);
+        let phi_q: Vec<&[f64]> = c.phi_q.chunks(nq.max(1)).collect();
+        out.insert("phi".into(), json!(c.phi));
+        out.insert("phi_q".into(), json!(phi_q));
+        out.insert("phi_t".into(), json!(c.phi_t));
+        out.insert("gamma".into(), json!(c.gamma));
+    }
     out
+}
+
+/// Assembles `state` in place (positions, then rates) and returns the reduced equations there.
+/// A model without constraints has every coordinate independent: M~ = M, Q~ = forces - bias.
+fn reduce(model: &dyn Dynamics, state: &mut State, pinned: &[String]) -> Result<Map<String, Value>, CliError> {
+    let info = model.info();
+    let nq = info.nq();
+    let mut pins = Vec::with_capacity(pinned.len());
+    for name in pinned {
+        let Some(k) = info.coordinates.iter().position(|c| c == name) else {
+            return Err(CliError::input(format!(
+                "--independent: unknown coordinate `{name}` of model `{}` (coordinates: {})",
+                info.name,
+                info.coordinates.join(", ")
+            )));
+        };
+        pins.push(k);
+    }
+    let mut out = Map::new();
+    let nc = model.constraint_count();
+    if nc == 0 {
+        let x = state.inputs();
+        let (mut m, mut bias, mut forces) = (vec![0.0; nq * nq], vec![0.0; nq], vec![0.0; nq]);
+        model.mass_matrix_and_bias(&x, &mut m, &mut bias);
+        model.forces(&x, &mut forces);
+        let rhs: Vec<f64> = forces.iter().zip(&bias).map(|(f, b)| f - b).collect();
+        let mass = nalgebra::DMatrix::from_row_slice(nq, nq, &m);
+        let qdd = mass
+            .cholesky()
+            .ok_or_else(|| CliError::failure(format!("the mass matrix of model `{}` is not positive definite at this state", info.name)))?
+            .solve(&nalgebra::DVector::from_column_slice(&rhs));
+        let rows: Vec<&[f64]> = m.chunks(nq.max(1)).collect();
+        out.insert("independent".into(), json!(info.coordinates));
+        out.insert("dependent".into(), json!(Vec::<String>::new()));
+        out.insert("M_reduced".into(), json!(rows));
+        out.insert("Q_reduced".into(), json!(rhs));
+        out.insert("lambda".into(), json!(Vec::<f64>::new()));
+        out.insert("qdd".into(), json!(qdd.as_slice()));
+        return Ok(out);
+    }
+    let sys = ConstrainedSystem::new(model);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).map_err(|e| CliError::failure(format!("model `{}`: {e}", info.name)))?;
+    if pins.len() > nq - nc {
+        return Err(CliError::input(format!(
+            "--independent: {} coordinates given but model `{}` has only {} degrees of freedom",
+            pins.len(),
+            info.name,
+            nq - nc
+        )));
+    }
+    red.pin_independent(&pins);
+    let residual_of = |q: &[f64]| {
+        let mut c = ConstraintEval::new(nc, nq);
+        model.constraints(&Inputs { q, qd: &state.qd, driven: &state.driven, t: state.t, params: &state.params }, &mut c);
+        c.phi.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    };
+    let given_residual = residual_of(&state.q);
+    let (mut q, mut qd) = (state.q.clone(), state.qd.clone());
+    let at = TimeInputs { t: state.t, driven: &state.driven, params: &state.params };
+    let assembly = red.assemble(&sys, &mut q, &mut qd, &at).map_err(|e| {
+        CliError::failure(format!(
+            "cannot assemble model `{}` from the given state (max |Phi| = {given_residual:.3e} there; after Newton: {:.3e}): {e}",
+            info.name,
+            residual_of(&q)
+        ))
+    })?;
+    red.accelerations(&sys, &at.at(&q, &qd))
+        .map_err(|e| CliError::failure(format!("model `{}` at the assembled state: {e}", info.name)))?;
+    let names = |idx: &[usize]| -> Vec<String> { idx.iter().map(|&k| info.coordinates[k].clone()).collect() };
+    let r = red.reduced();
+    let k = r.m_reduced.nrows();
+    let m_reduced: Vec<Vec<f64>> = (0..k).map(|i| (0..k).map(|j| r.m_reduced[(i, j)]).collect()).collect();
+    out.insert("independent".into(), json!(names(red.independent())));
+    out.insert("dependent".into(), json!(names(red.dependent())));
+    out.insert("M_reduced".into(), json!(m_reduced));
+    out.insert("Q_reduced".into(), json!(r.q_reduced.as_slice()));
+    out.insert("lambda".into(), json!(r.lambda.as_slice()));
+    out.insert("qdd".into(), json!(r.qdd.as_slice()));
+    out.insert("condition".into(), json!(r.condition));
+    out.insert("assembly".into(), json!({"iterations": assembly.iterations, "residual": assembly.residual_norm, "given_residual": given_residual}));
+    state.q = q;
+    state.qd = qd;
+    Ok(out)
 }
 
 /// Nanoseconds per evaluation of M and bias together, for each engine available, in one run.
