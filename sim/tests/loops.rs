@@ -192,11 +192,40 @@ fn slider_position_follows_the_closed_form_over_a_revolution() {
         red.assemble_positions(&sys, &mut q, &at).unwrap_or_else(|e| panic!("theta = {theta}: {e}"));
         let s = r * theta.cos() + (l * l - r * r * theta.sin().powi(2)).sqrt();
         // the conrod's absolute angle: its end at height 0 from the crank pin at -r sin(theta)
-        let rod_angle = -(r * theta.sin() / l).asin(); // planar, x toward z
+        let rod_angle = (r * theta.sin() / l).asin(); // planar, x toward z
         let phi = -rod_angle - theta;
         assert!((q[2] - s).abs() < 1e-10, "theta = {theta}: slider at {}, closed form {s}", q[2]);
         assert!(wrap(q[1] - phi).abs() < 1e-10, "theta = {theta}: conrod angle {}, closed form {phi}", q[1]);
     }
+}
+
+#[test]
+fn spatial_loop_has_full_row_rank_and_one_dof_over_a_revolution() {
+    let model = generated::by_name("spatial_loop").unwrap();
+    let sys = ConstrainedSystem::new(model.as_ref());
+    let (mut red, mut q) = assemble_at_crank("spatial_loop", model.as_ref(), 0.0);
+    let params = model.info().default_parameters();
+    let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+    let (mut sigma_min, mut psi_lo, mut psi_hi) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..=360 {
+        q[0] = 2.0 * PI * k as f64 / 360.0;
+        red.assemble_positions(&sys, &mut q, &at).unwrap();
+        let c = eval(model.as_ref(), &q, &[0.0; 4]);
+        let jac = nalgebra::DMatrix::from_row_slice(3, 4, &c.phi_q);
+        let sv = jac.singular_values();
+        let s = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        assert!(s > 0.02, "theta = {}: smallest singular value of Phi_q {s} (q = {q:?})", q[0]);
+        // the Jacobian of the spatial closure couples all three ground directions
+        for i in 0..3 {
+            assert!(c.phi_q[i * 4..i * 4 + 4].iter().any(|v| v.abs() > 1e-3), "row {i} vanishes at {q:?}");
+        }
+        sigma_min = sigma_min.min(s);
+        psi_lo = psi_lo.min(q[3]);
+        psi_hi = psi_hi.max(q[3]);
+    }
+    eprintln!("spatial_loop: smallest singular value of Phi_q {sigma_min:.4}, rocker in [{psi_lo:.4}, {psi_hi:.4}] rad");
+    // the range stated in spatial_loop.toml and docs/loops.md
+    assert!((psi_lo + 0.166).abs() < 2e-3 && (psi_hi - 0.749).abs() < 2e-3, "rocker range [{psi_lo}, {psi_hi}]");
 }
 
 // ---- the ball pendulum's multiplier is the rod tension -------------------------------------
@@ -252,7 +281,8 @@ struct Run {
     crank_travel: f64,
 }
 
-/// Integrates `[q0; qd0]` (assembled first, `pins` independent) with ReducedOde and DOPRI5 at
+/// Integrates `[q0; qd0]` (assembled first with `pins` independent, then from `partition` if
+/// given, with no pins) with ReducedOde and DOPRI5 at
 /// rtol = atol = 1e-12, checking every 0.1 s. Energy drift relative to max(|E0|, K0).
 fn run(name: &str, q0: &[f64], qd0: &[f64], pins: &[usize], partition: Option<&[usize]>, seconds: f64) -> Run {
     let model = generated::by_name(name).unwrap();
@@ -266,6 +296,8 @@ fn run(name: &str, q0: &[f64], qd0: &[f64], pins: &[usize], partition: Option<&[
     let mut y: Vec<f64> = q0.iter().chain(qd0).copied().collect();
     ode.assemble(0.0, &mut y).unwrap();
     if let Some(p) = partition {
+        // from here on the reducer chooses freely, starting from the imposed partition
+        ode.reducer.pin_independent(&[]);
         ode.reducer.set_partition(p).unwrap();
     }
     let energy = |y: &[f64]| numeric.energy(&Inputs { q: &y[..n], qd: &y[n..], driven: &[], t: 0.0, params: &params });
@@ -294,15 +326,15 @@ fn run(name: &str, q0: &[f64], qd0: &[f64], pins: &[usize], partition: Option<&[
 fn loop_models_stay_assembled_and_conserve_energy_over_10_s() {
     let cases: [(&str, Vec<f64>, Vec<f64>, Vec<usize>); 4] = [
         ("four_bar", nominal("four_bar"), vec![12.0, 0.0, 0.0], vec![0]),
-        ("slider_crank", nominal("slider_crank"), vec![12.0, 0.0, 0.0], vec![0]),
-        ("spatial_loop", nominal("spatial_loop"), vec![10.0, 0.0, 0.0, 0.0], vec![0]),
+        ("slider_crank", nominal("slider_crank"), vec![30.0, 0.0, 0.0], vec![0]),
+        ("spatial_loop", nominal("spatial_loop"), vec![30.0, 0.0, 0.0, 0.0], vec![0]),
         // a spherical swing with spin: tilted by pitch 0.6 and roll 0.4, all three rates
         ("ball_pendulum", vec![0.0, 0.0, -0.5, 0.3, 0.6, 0.4], vec![0.0, 0.0, 0.0, 2.0, -1.0, 1.5], vec![3, 4, 5]),
     ];
     for (name, q0, qd0, pins) in cases {
         let r = run(name, &q0, &qd0, &pins, None, 10.0);
         eprintln!(
-            "{name}: 10 s, max |Phi| {:.2e}, max |Phi'| {:.2e}, energy drift {:.2e}, re-partitions {}, crank travel {:.1} rad",
+            "{name}: 10 s, max |Phi| {:.2e}, max |Phi'| {:.2e}, energy drift {:.2e}, re-partitions {}, travel of q[0] {:.1}",
             r.max_residual, r.max_velocity_residual, r.drift, r.repartitions, r.crank_travel
         );
         assert!(r.max_residual < 1e-10, "{name}: constraint residual {:e}", r.max_residual);
@@ -316,7 +348,7 @@ fn four_bar_repartitions_when_the_rocker_angle_stops_being_a_valid_coordinate() 
     // psi (the rocker angle) imposed independent: at the rocker's dead points (crank and coupler
     // aligned) d psi / d theta = 0 and Phi_u over (theta, phi) becomes singular. At 25 rad/s the
     // crank turns fully, passing two dead points per revolution.
-    let r = run("four_bar", &nominal("four_bar"), &[25.0, 0.0, 0.0], &[], Some(&[2]), 2.0);
+    let r = run("four_bar", &nominal("four_bar"), &[25.0, 0.0, 0.0], &[0], Some(&[2]), 2.0);
     eprintln!(
         "four_bar from psi independent: 2 s, re-partitions {}, crank travel {:.1} rad, max |Phi| {:.2e}, drift {:.2e}",
         r.repartitions, r.crank_travel, r.max_residual, r.drift
