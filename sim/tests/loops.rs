@@ -324,7 +324,8 @@ fn run(name: &str, q0: &[f64], qd0: &[f64], pins: &[usize], partition: Option<&[
 
 #[test]
 fn loop_models_stay_assembled_and_conserve_energy_over_10_s() {
-    let cases: [(&str, Vec<f64>, Vec<f64>, Vec<usize>); 4] = [
+    type Case = (&'static str, Vec<f64>, Vec<f64>, Vec<usize>);
+    let cases: [Case; 4] = [
         ("four_bar", nominal("four_bar"), vec![12.0, 0.0, 0.0], vec![0]),
         ("slider_crank", nominal("slider_crank"), vec![30.0, 0.0, 0.0], vec![0]),
         ("spatial_loop", nominal("spatial_loop"), vec![30.0, 0.0, 0.0, 0.0], vec![0]),
@@ -463,8 +464,8 @@ fn tram_eval_reduced_assembles_the_four_bar_and_prints_consistent_reduced_equati
     red.pin_independent(&[0]);
     let x = Inputs { q: &q, qd: &qd, driven: &[], t: 0.0, params: &[] };
     let rr = red.accelerations(&sys, &x).unwrap();
-    for j in 0..3 {
-        assert!((rr.qdd[j] - qdd[j]).abs() <= 1e-12 * (1.0 + qdd[j].abs()), "qdd[{j}]: library {} tram {}", rr.qdd[j], qdd[j]);
+    for (j, (lib, cli)) in rr.qdd.iter().zip(&qdd).enumerate() {
+        assert!((lib - cli).abs() <= 1e-12 * (1.0 + cli.abs()), "qdd[{j}]: library {lib} tram {cli}");
     }
 
     // a rocker angle the linkage cannot reach (psi = 0: |B - A| >= 0.6 > 0.35): exit 1 with the residual
