@@ -384,7 +384,14 @@ fn function_body(
         .zip(targets)
         .filter(|(o, _)| g.constant(**o) != Some(0.0))
         .flat_map(|(o, ts)| {
-            let v = names[o.0 as usize].clone().expect("output emitted");
+            // a constant stored as it is needs no parentheses around its sign
+            let v = match g.constant(*o) {
+                Some(c) if c.is_finite() && c < 0.0 => {
+                    let l = float_literal(-c);
+                    quote!(-#l)
+                }
+                _ => names[o.0 as usize].clone().expect("output emitted"),
+            };
             ts.iter()
                 .map(move |t| quote! { #t = #v; })
                 .collect::<Vec<_>>()
