@@ -90,7 +90,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
     #[test]
-    fn parse_never_panics(file in 0..6usize, muts in prop::collection::vec(mutation(), 1..4)) {
+    fn parse_never_panics(file in 0..1000usize, muts in prop::collection::vec(mutation(), 1..4)) {
         let corpus = corpus();
         let mut bytes = corpus[file % corpus.len()].clone().into_bytes();
         for m in &muts {
@@ -106,7 +106,18 @@ proptest! {
 }
 
 #[test]
-fn corpus_is_complete() {
-    // Four models and two parts.
-    assert_eq!(corpus().len(), 6);
+fn corpus_holds_every_model_and_part_file() {
+    // every top-level model and every part (the two wheelset and coach parts at least)
+    let models = std::fs::read_dir(models_dir())
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    assert!(models >= 8, "{models} model files");
+    assert_eq!(corpus().len(), models + 2);
 }
