@@ -235,48 +235,8 @@ fn reduce(
     pinned: &[String],
 ) -> Result<Map<String, Value>, CliError> {
     let info = model.info();
-    let nq = info.nq();
-    let mut pins = Vec::with_capacity(pinned.len());
-    for name in pinned {
-        let Some(k) = info.coordinates.iter().position(|c| c == name) else {
-            return Err(CliError::input(format!(
-                "--independent: unknown coordinate `{name}` of model `{}` (coordinates: {})",
-                info.name,
-                info.coordinates.join(", ")
-            )));
-        };
-        pins.push(k);
-    }
-    let mut out = Map::new();
-    let nc = model.constraint_count();
-    if nc == 0 {
-        let x = state.inputs();
-        let (mut m, mut bias, mut forces) = (vec![0.0; nq * nq], vec![0.0; nq], vec![0.0; nq]);
-        model.mass_matrix_and_bias(&x, &mut m, &mut bias);
-        model.forces(&x, &mut forces);
-        let rhs: Vec<f64> = forces.iter().zip(&bias).map(|(f, b)| f - b).collect();
-        let mass = nalgebra::DMatrix::from_row_slice(nq, nq, &m);
-        let qdd = mass
-            .cholesky()
-            .ok_or_else(|| {
-                CliError::failure(format!(
-                    "the mass matrix of model `{}` is not positive definite at this state",
-                    info.name
-                ))
-            })?
-            .solve(&nalgebra::DVector::from_column_slice(&rhs));
-        let rows: Vec<&[f64]> = m.chunks(nq.max(1)).collect();
-        out.insert("independent".into(), json!(info.coordinates));
-        out.insert("dependent".into(), json!(Vec::<String>::new()));
-        out.insert("M_reduced".into(), json!(rows));
-        out.insert("Q_reduced".into(), json!(rhs));
-        out.insert("lambda".into(), json!(Vec::<f64>::new()));
-        out.insert("qdd".into(), json!(qdd.as_slice()));
-        return Ok(out);
-    }
-    let sys = ConstrainedSystem::new(model);
-    let mut red = Reducer::new(&sys, ReducerOptions::default())
-        .map_err(|e| CliError::failure(format!("model `{}`: {e}", info.name)))?;
+    let (nq, nc) = (info.nq(), model.constraint_count());
+    let pins = coordinate_indices(info, pinned)?;
     if pins.len() > nq - nc {
         return Err(CliError::input(format!(
             "--independent: {} coordinates given but model `{}` has only {} degrees of freedom",
@@ -285,22 +245,11 @@ fn reduce(
             nq - nc
         )));
     }
+    let sys = ConstrainedSystem::new(model);
+    let mut red = Reducer::new(&sys, ReducerOptions::default())
+        .map_err(|e| CliError::failure(format!("model `{}`: {e}", info.name)))?;
     red.pin_independent(&pins);
-    let residual_of = |q: &[f64]| {
-        let mut c = ConstraintEval::new(nc, nq);
-        model.constraints(
-            &Inputs {
-                q,
-                qd: &state.qd,
-                driven: &state.driven,
-                t: state.t,
-                params: &state.params,
-            },
-            &mut c,
-        );
-        c.phi.iter().fold(0.0f64, |a, v| a.max(v.abs()))
-    };
-    let given_residual = residual_of(&state.q);
+    let given_residual = max_residual(model, state, &state.q);
     let (mut q, mut qd) = (state.q.clone(), state.qd.clone());
     let at = TimeInputs {
         t: state.t,
@@ -311,7 +260,7 @@ fn reduce(
         CliError::failure(format!(
             "cannot assemble model `{}` from the given state (max |Phi| = {given_residual:.3e} there; after Newton: {:.3e}): {e}",
             info.name,
-            residual_of(&q)
+            max_residual(model, state, &q)
         ))
     })?;
     red.accelerations(&sys, &at.at(&q, &qd)).map_err(|e| {
@@ -325,6 +274,7 @@ fn reduce(
     let m_reduced: Vec<Vec<f64>> = (0..k)
         .map(|i| (0..k).map(|j| r.m_reduced[(i, j)]).collect())
         .collect();
+    let mut out = Map::new();
     out.insert("independent".into(), json!(names(red.independent())));
     out.insert("dependent".into(), json!(names(red.dependent())));
     out.insert("M_reduced".into(), json!(m_reduced));
@@ -332,10 +282,45 @@ fn reduce(
     out.insert("lambda".into(), json!(r.lambda.as_slice()));
     out.insert("qdd".into(), json!(r.qdd.as_slice()));
     out.insert("condition".into(), json!(r.condition));
-    out.insert("assembly".into(), json!({"iterations": assembly.iterations, "residual": assembly.residual_norm, "given_residual": given_residual}));
+    out.insert(
+        "assembly".into(),
+        json!({"iterations": assembly.iterations, "residual": assembly.residual_norm, "given_residual": given_residual}),
+    );
     state.q = q;
     state.qd = qd;
     Ok(out)
+}
+
+/// Indices of named coordinates, or an input error naming the unknown one.
+fn coordinate_indices(
+    info: &model_api::ModelInfo,
+    names: &[String],
+) -> Result<Vec<usize>, CliError> {
+    names
+        .iter()
+        .map(|name| {
+            info.coordinates.iter().position(|c| c == name).ok_or_else(|| {
+                CliError::input(format!(
+                    "--independent: unknown coordinate `{name}` of model `{}` (coordinates: {})",
+                    info.name,
+                    info.coordinates.join(", ")
+                ))
+            })
+        })
+        .collect()
+}
+
+/// max |Phi| of the model's constraints at positions `q` (other inputs from `state`).
+fn max_residual(model: &dyn Dynamics, state: &State, q: &[f64]) -> f64 {
+    let mut c = ConstraintEval::new(model.constraint_count(), q.len());
+    model.constraints(
+        &Inputs {
+            q,
+            ..state.inputs()
+        },
+        &mut c,
+    );
+    c.phi.iter().fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
 /// Nanoseconds per evaluation of M and bias together, for each engine available, in one run.
