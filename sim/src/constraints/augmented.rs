@@ -82,6 +82,7 @@ impl Augmented {
         sys: &ConstrainedSystem,
         options: AugmentedOptions,
     ) -> Result<Self, ConstraintError> {
+        sys.check()?;
         let n = sys.nq();
         let m = sys.constraint_count();
         if m >= n {
@@ -173,7 +174,16 @@ impl Augmented {
                 self.stack.gamma[i] - 2.0 * alpha * rate - beta * beta * self.stack.phi[i];
         }
         if let Err(pivot) = dense::lu_factor(&mut self.kkt, &mut self.kkt_piv) {
-            return Err(ConstraintError::MassNotPositiveDefinite { t, pivot });
+            // a zero pivot in the constraint block is a singular Phi_q, not a bad mass matrix
+            return Err(if pivot < n {
+                ConstraintError::MassNotPositiveDefinite { t, pivot }
+            } else {
+                ConstraintError::Singular {
+                    t,
+                    equations: vec![pivot - n],
+                    condition: f64::INFINITY,
+                }
+            });
         }
         dense::lu_solve(&self.kkt, &self.kkt_piv, &mut self.sol);
         for j in 0..n {
@@ -256,7 +266,11 @@ impl Augmented {
                 break;
             }
         }
-        Err(ConstraintError::not_converged(t, residual, self.options.max_iterations))
+        Err(ConstraintError::not_converged(
+            t,
+            residual,
+            self.options.max_iterations,
+        ))
     }
 
     /// Project q' onto `Phi_q q' + Phi_t = 0` (metric from [`AugmentedOptions::velocity_projection`]).

@@ -119,7 +119,8 @@ pub fn inverse_norm1_estimate(
     for iter in 0..5 {
         y.copy_from_slice(x);
         lu_solve(lu, piv, y);
-        est = y.iter().map(|v| v.abs()).sum::<f64>();
+        // the estimate is a lower bound of the norm: keep the largest seen
+        est = y.iter().map(|v| v.abs()).sum::<f64>().max(est);
         for (xi, yi) in x.iter_mut().zip(y.iter()) {
             *xi = if *yi >= 0.0 { 1.0 } else { -1.0 };
         }
@@ -246,7 +247,7 @@ mod tests {
         let est = norm1(&a) * inverse_norm1_estimate(&lu, &piv, &mut x, &mut y);
         // The estimator is a lower bound, exact on small well-behaved matrices.
         assert!(
-            est <= exact * (1.0 + 1e-12) && est >= 0.3 * exact,
+            (est - exact).abs() <= 1e-12 * exact,
             "est {est} exact {exact}"
         );
     }

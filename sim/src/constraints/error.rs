@@ -36,8 +36,16 @@ pub enum ConstraintError {
 impl ConstraintError {
     /// Newton did not converge; a non-finite residual is reported as infinite.
     pub fn not_converged(t: f64, residual: f64, iterations: usize) -> Self {
-        let residual_norm = if residual.is_finite() { residual } else { f64::INFINITY };
-        ConstraintError::NotConverged { t, residual_norm, iterations }
+        let residual_norm = if residual.is_finite() {
+            residual
+        } else {
+            f64::INFINITY
+        };
+        ConstraintError::NotConverged {
+            t,
+            residual_norm,
+            iterations,
+        }
     }
 }
 

@@ -110,9 +110,11 @@ impl OdeSystem for ReducedOde<'_> {
         Ok(())
     }
     fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, ConstraintError> {
+        let choices = self.reducer.partition().choices;
         self.assemble(t, y)?;
-        // f depends on y only through its independent entries, which assembly keeps.
-        Ok(false)
+        // f depends on y only through its independent entries, which assembly keeps, unless
+        // the assembly chose a new partition: then the cached derivative is stale.
+        Ok(self.reducer.partition().choices != choices)
     }
 }
 

@@ -125,6 +125,7 @@ pub struct Reducer {
 
 impl Reducer {
     pub fn new(sys: &ConstrainedSystem, options: ReducerOptions) -> Result<Self, ConstraintError> {
+        sys.check()?;
         let n = sys.nq();
         let m = sys.constraint_count();
         if m >= n {
@@ -233,8 +234,9 @@ impl Reducer {
                 a += 1;
             }
         }
+        // an imposed partition is not a re-partition: `stats.repartitions` counts only the
+        // automatic re-choices forced by degrading conditioning
         self.partition.choices += 1;
-        self.stats.repartitions += usize::from(self.partition.choices > 1);
         self.measured = Some(false);
         Ok(())
     }
@@ -382,7 +384,11 @@ impl Reducer {
                 break;
             }
         }
-        Err(ConstraintError::not_converged(t, residual, self.options.max_iterations))
+        Err(ConstraintError::not_converged(
+            t,
+            residual,
+            self.options.max_iterations,
+        ))
     }
 
     /// Dependent rates from `Phi_u u' = -Phi_v v' - Phi_t`, the independent rates held fixed.

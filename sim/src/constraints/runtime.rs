@@ -32,6 +32,11 @@ pub trait RuntimeConstraint {
     }
     /// Write every entry of `out` (the buffers are not cleared beforehand).
     fn eval(&self, ctx: &ConstraintContext, out: ConstraintRows<'_>);
+    /// Checks the constraint against the model once, before any evaluation (e.g. that the
+    /// sensors it reads exist), so that `eval` cannot fail on a bad set-up.
+    fn check(&self, _model: &model_api::ModelInfo) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// A sensor point held at a ground point along chosen ground-fixed directions:
@@ -49,6 +54,24 @@ pub struct SensorFixed {
 }
 
 impl RuntimeConstraint for SensorFixed {
+    fn check(&self, model: &model_api::ModelInfo) -> Result<(), String> {
+        if self.sensor >= model.sensors.len() {
+            return Err(format!(
+                "sensor index {} out of range: model `{}` has {} sensors",
+                self.sensor,
+                model.name,
+                model.sensors.len()
+            ));
+        }
+        let bad = |d: &[f64; 3]| !d.iter().all(|v| v.is_finite()) || d.iter().all(|v| *v == 0.0);
+        if !self.ground_point.iter().all(|v| v.is_finite()) || self.directions.iter().any(bad) {
+            return Err(format!(
+                "sensor `{}` fixed: the ground point and directions must be finite, the directions non-zero",
+                model.sensors[self.sensor]
+            ));
+        }
+        Ok(())
+    }
     fn count(&self) -> usize {
         self.directions.len()
     }

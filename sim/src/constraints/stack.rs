@@ -27,6 +27,15 @@ impl<'a> ConstrainedSystem<'a> {
     pub fn nq(&self) -> usize {
         self.model.info().nq()
     }
+    /// Checks the runtime constraints against the model (see [`RuntimeConstraint::check`]).
+    pub fn check(&self) -> Result<(), ConstraintError> {
+        let info = self.model.info();
+        for c in self.runtime {
+            c.check(info)
+                .map_err(|what| ConstraintError::InvalidInput { what })?;
+        }
+        Ok(())
+    }
     /// Total number of constraint equations: model rows, then runtime rows.
     pub fn constraint_count(&self) -> usize {
         self.model.constraint_count() + self.runtime.iter().map(|c| c.count()).sum::<usize>()

@@ -666,3 +666,26 @@ fn per_step_path_allocates_nothing() {
         "allocations while integrating"
     );
 }
+
+#[test]
+fn a_runtime_constraint_on_a_missing_sensor_is_an_input_error_not_a_panic() {
+    let body = RigidBody2d::new(2.0, 0.1, 0.5, 9.81);
+    let pin = SensorFixed {
+        sensor: 7,
+        ground_point: [0.0; 3],
+        directions: vec![[1.0, 0.0, 0.0]],
+    };
+    let rt: [&dyn RuntimeConstraint; 1] = [&pin];
+    let sys = ConstrainedSystem::with_runtime(&body, &rt);
+    for err in [
+        Reducer::new(&sys, ReducerOptions::default()).err(),
+        Augmented::new(&sys, AugmentedOptions::default()).err(),
+    ] {
+        match err {
+            Some(ConstraintError::InvalidInput { what }) => {
+                assert!(what.contains("sensor index 7 out of range"), "{what}")
+            }
+            other => panic!("expected InvalidInput, got {other:?}"),
+        }
+    }
+}

@@ -151,3 +151,34 @@ fn rk4_is_fourth_order() {
     assert!((order - 4.0).abs() < 0.1, "observed order {order}");
     assert!(e2 < 1e-6);
 }
+
+/// DOPRI5 with its step fixed (tolerances so loose that every step is accepted at h_max):
+/// the global error of the 5th-order solution must fall 2^5 = 32 times per halving of h, which
+/// a wrong tableau coefficient would break (adaptive tests only see more steps).
+#[test]
+fn dopri5_fixed_step_global_order_is_five() {
+    let error_at = |h: f64| {
+        let solver = Dopri5 {
+            rtol: 1e6,
+            atol: 1e6,
+            h_init: Some(h),
+            h_max: h,
+            ..Dopri5::default()
+        };
+        let mut ws = solver.workspace(2);
+        let mut y = [1.0, 0.0];
+        let stats = solver
+            .integrate(&mut Oscillator, 0.0, 2.0, &mut y, &mut ws)
+            .unwrap();
+        assert_eq!(stats.accepted, (2.0 / h).round() as usize, "fixed steps");
+        ((y[0] - 2f64.cos()).powi(2) + (y[1] + 2f64.sin()).powi(2)).sqrt()
+    };
+    let (e1, e2, e3) = (error_at(0.2), error_at(0.1), error_at(0.05));
+    for (coarse, fine) in [(e1, e2), (e2, e3)] {
+        let order = (coarse / fine).log2();
+        assert!(
+            (order - 5.0).abs() < 0.15,
+            "observed order {order} (errors {coarse:e}, {fine:e})"
+        );
+    }
+}
