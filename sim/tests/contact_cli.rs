@@ -203,3 +203,118 @@ fn bad_input_exits_with_code_2() {
         assert!(!stderr.contains("panicked"));
     }
 }
+
+fn assert_rel(got: f64, want: f64, rel: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= rel * want.abs(),
+        "{what}: {got} vs {want} (rel {rel})"
+    );
+}
+
+#[test]
+fn linear_and_saturated_forces_match_contact_reference_rows() {
+    // creep_force_test_vectors.csv, fastsim.ref_out case 1: a = 8, b = 4 mm, N = 82 kN,
+    // G = 82000 N/mm^2, nu = 0.28, f = 0.3, eta = -0.000625, phi = 0.000625 rad/mm.
+    // The radii give that ellipse with E = 2.1e11 Pa (G = E / 2(1 + nu) = 8.2e10 Pa).
+    let case = [
+        "--load",
+        "82000",
+        "--wheel-radius",
+        "0.59074",
+        "--rail-radius",
+        "0.20781",
+        "--poisson",
+        "0.28",
+    ];
+    let run = |model: &str| {
+        let mut args = case.to_vec();
+        args.extend([
+            "--creepage",
+            "0,-0.000625,0.625",
+            "--model",
+            model,
+            "--json",
+        ]);
+        json(&args)
+    };
+    let linear = run("linear");
+    assert_rel(field(&linear, "a"), 8e-3, 1e-3, "a (4 digits printed)");
+    assert_rel(field(&linear, "b"), 4e-3, 1e-3, "b");
+    // lin_Fy = -16493 N, lin_Mz = -66573 N mm: 5 digits, and a, b printed to 4 (c^2 ~ ab)
+    assert_rel(field(&linear, "fy"), -16493.0, 1e-3, "linear Fy");
+    assert_rel(field(&linear, "mz"), -66.573, 1e-3, "linear Mz");
+    let she = run("she");
+    assert_rel(field(&she, "fy"), -13082.0, 1e-3, "SHE Fy");
+    assert_rel(field(&she, "mz"), -52.804, 1e-3, "SHE Mz");
+}
+
+#[test]
+fn longitudinal_traction_matches_the_tractcurv_reference() {
+    // tractcurv.ref_out: N = 106.7 kN, a = 6.304, b = 12.61 mm, f = 0.33, G = 82000 N/mm^2,
+    // nu = 0.28. Linear at xi = 1e-5: lin_Fx = -243.36 N; full slip at xi = 0.0044: CONTACT
+    // (FASTSIM) -35210 N = -f N.
+    let case = [
+        "--load",
+        "106700",
+        "--wheel-radius",
+        "0.625",
+        "--rail-radius",
+        "1.7768",
+        "--young-modulus",
+        "2.0992e11",
+        "--poisson",
+        "0.28",
+        "--friction",
+        "0.33",
+    ];
+    let run = |creepage: &str, model: &str| {
+        let mut args = case.to_vec();
+        args.extend(["--creepage", creepage, "--model", model, "--json"]);
+        json(&args)
+    };
+    let small = run("1e-5,0,0", "linear");
+    assert_rel(field(&small, "a"), 6.304e-3, 1e-3, "a");
+    assert_rel(field(&small, "b"), 12.61e-3, 1e-3, "b");
+    assert_rel(field(&small, "fx"), -243.36, 1e-3, "linear Fx");
+    for model in ["saturated", "she", "fastsim"] {
+        assert_rel(
+            field(&run("0.0044,0,0", model), "fx"),
+            -35210.0,
+            1e-3,
+            model,
+        );
+    }
+}
+
+#[test]
+fn absurd_but_finite_inputs_are_refused_rather_than_printed_as_null() {
+    for extra in [
+        ["--load", "1e300"],
+        ["--friction", "1e-320"],
+        ["--creepage", "1e300,0,0"],
+        ["--wheel-radius", "1e9"],
+    ] {
+        let mut args: Vec<&str> = vec![
+            "--load",
+            "5e4",
+            "--wheel-radius",
+            "0.32",
+            "--rail-radius",
+            "0.2",
+            "--creepage",
+            "0.001,0,0",
+        ];
+        let k = args.iter().position(|a| *a == extra[0]).map(|k| k + 1);
+        match k {
+            Some(k) => args[k] = extra[1],
+            None => args.extend(extra),
+        }
+        let out = tram(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+}

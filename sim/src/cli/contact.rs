@@ -102,23 +102,48 @@ fn parse_creepage(text: &str) -> Result<Creepage, CliError> {
     Ok(Creepage::new(values[0], values[1], values[2]))
 }
 
-fn positive(name: &str, value: f64, unit: &str) -> Result<f64, CliError> {
-    if value.is_finite() && value > 0.0 {
+/// Upper bounds of the accepted inputs: far beyond any wheel-rail contact, and low enough that
+/// the contact formulas stay finite (c^4 and the linear forces overflow past them).
+const MAX_LOAD_N: f64 = 1e8;
+const MAX_RADIUS_M: f64 = 1e3;
+const FRICTION_RANGE: (f64, f64) = (1e-6, 10.0);
+const MAX_CREEPAGE: f64 = 10.0;
+const MAX_SPIN_PER_M: f64 = 1e4;
+
+fn positive(name: &str, value: f64, max: f64, unit: &str) -> Result<f64, CliError> {
+    if value.is_finite() && value > 0.0 && value <= max {
         Ok(value)
     } else {
         Err(CliError::input(format!(
-            "{name} must be a positive number of {unit}, got {value}"
+            "{name} must be a positive number of {unit} up to {max:e}, got {value:?}"
         )))
     }
 }
 
 /// Compute the report (the work of `tram contact`, without printing).
 pub fn compute(args: &ContactArgs) -> Result<ContactReport, CliError> {
-    let load = positive("--load", args.load, "newtons")?;
-    let wheel_radius = positive("--wheel-radius", args.wheel_radius, "metres")?;
-    let rail_radius = positive("--rail-radius", args.rail_radius, "metres")?;
-    let friction = positive("--friction", args.friction, "(dimensionless)")?;
+    let load = positive("--load", args.load, MAX_LOAD_N, "newtons")?;
+    let wheel_radius = positive("--wheel-radius", args.wheel_radius, MAX_RADIUS_M, "metres")?;
+    let rail_radius = positive("--rail-radius", args.rail_radius, MAX_RADIUS_M, "metres")?;
+    let friction = positive(
+        "--friction",
+        args.friction,
+        FRICTION_RANGE.1,
+        "(dimensionless)",
+    )?;
+    if friction < FRICTION_RANGE.0 {
+        return Err(CliError::input(format!(
+            "--friction must be at least {:e}, got {friction:?}",
+            FRICTION_RANGE.0
+        )));
+    }
     let creepage = parse_creepage(&args.creepage)?;
+    let (x, y, sp) = (creepage.longitudinal, creepage.lateral, creepage.spin);
+    if x.abs() > MAX_CREEPAGE || y.abs() > MAX_CREEPAGE || sp.abs() > MAX_SPIN_PER_M {
+        return Err(CliError::input(format!(
+            "--creepage {x:?},{y:?},{sp:?}: |xi_x|, |xi_y| must be at most {MAX_CREEPAGE} and |xi_sp| at most {MAX_SPIN_PER_M:e} 1/m"
+        )));
+    }
     let material = Material::new(args.young_modulus, args.poisson)
         .map_err(|e| CliError::input(e.to_string()))?;
     let model = WheelRailModel {

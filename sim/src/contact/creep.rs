@@ -181,15 +181,10 @@ pub fn white_garg_dukkipati(patch: &ContactPatch, creepage: Creepage) -> Saturat
             reduction: 0.0,
         };
     }
+    // (at u = 0 the general path gives zero forces and keeps the linear spin moment, which
+    // F_x = F_y = 0 does not rule out)
     let resultant = patch.friction * patch.normal_load * saturation_ratio(u);
     let reduction = reduction_factor(u);
-    if resultant == 0.0 {
-        return SaturatedForces {
-            forces: CreepForces::default(),
-            u,
-            reduction,
-        };
-    }
     let theta_linear = linear.fx.atan2(linear.fy);
     let k = &patch.coefficients;
     let lateral_equivalent = creepage.lateral + patch.ellipse.c() * (k.c23 / k.c22) * creepage.spin;

@@ -246,7 +246,8 @@ pub fn flange_contact(
     let lambda = -side.sign() * (point_coordinates.lateral - track.rail_crown_offset(side));
     let velocity = wheel.material_velocity(&point);
     let point_frame = track.frame(point_coordinates.s);
-    let lambda_rate = -side.sign() * velocity.dot(&point_frame.lateral);
+    // the penetration rate is that of the profile, not of the spinning material
+    let lambda_rate = -side.sign() * wheel.profile_velocity(&point).dot(&point_frame.lateral);
     // Gauge face at lambda = w - clearance (towards the centre of it: the flange is inside);
     // check face at lambda = w_back + clearance (the back is outside of it).
     let (gap, gap_rate) = match face {
@@ -452,6 +453,63 @@ mod tests {
                 // Pushes the right wheel outwards (-y).
                 assert!(g.force.y < 0.0);
             }
+        }
+    }
+
+    /// The penetration rate is the time derivative of the gap along the motion, also for a
+    /// yawed, spinning wheel (spin does not move a surface of revolution: counting it gave
+    /// 0.12 m/s too much at 17 mrad, the leading outer wheel's angle of attack in the 50 m
+    /// curve). On straight track, so that the contact point's lead does not turn with the
+    /// track's lateral direction (in the arc that adds V/R times the lead, about 3.5 mm/s).
+    #[test]
+    fn gap_rate_is_the_derivative_of_the_gap_for_a_yawed_rolling_wheel() {
+        let track = Track::study();
+        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
+        let s = 3.0;
+        for yaw in [0.017, -0.017, 0.005] {
+            let mut w = wheel_on_rail(
+                &track,
+                Side::Right,
+                s,
+                0.32,
+                yaw,
+                7.0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            );
+            lateral_shift(&mut w, &track, s, -0.0045);
+            let gap_at = |dt: f64| {
+                let moved = WheelState {
+                    position: w.position + dt * w.velocity,
+                    ..w
+                };
+                flange_contact(
+                    &moved,
+                    0.32,
+                    &track,
+                    Side::Right,
+                    FlangeFace::Gauge,
+                    &flange,
+                    &groove,
+                )
+                .gap
+            };
+            let now = flange_contact(
+                &w,
+                0.32,
+                &track,
+                Side::Right,
+                FlangeFace::Gauge,
+                &flange,
+                &groove,
+            );
+            let dt = 1e-5;
+            let fd = (gap_at(dt) - gap_at(-dt)) / (2.0 * dt);
+            assert!(
+                (now.gap_rate - fd).abs() < 1e-6,
+                "yaw {yaw}: gap rate {} vs finite difference {fd}",
+                now.gap_rate
+            );
         }
     }
 }

@@ -58,6 +58,15 @@ impl WheelState {
     pub fn material_velocity(&self, point: &Vector3<f64>) -> Vector3<f64> {
         self.velocity + self.angular_velocity.cross(&(point - self.position))
     }
+    /// Velocity of the geometric point at `point` that moves with the wheel but not with its
+    /// spin about the axle: how the wheel's surface of revolution moves. Gaps change at this
+    /// velocity (spinning does not move a surface of revolution); friction acts at the
+    /// material velocity.
+    pub fn profile_velocity(&self, point: &Vector3<f64>) -> Vector3<f64> {
+        let axle = self.axle();
+        let without_spin = self.angular_velocity - self.angular_velocity.dot(&axle) * axle;
+        self.velocity + without_spin.cross(&(point - self.position))
+    }
 }
 
 /// Contact frame: `longitudinal` (rolling direction), `lateral`, `normal` (from the rail into the
