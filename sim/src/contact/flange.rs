@@ -326,14 +326,13 @@ mod tests {
                 );
             }
         }
-        // Continuity at the edge, with the wheel moving outwards at 0.1 m/s (the dash-pot's ramp).
+        // Continuity at the edge, with the wheel moving outwards at 0.1 m/s: no jump at first
+        // touch (a dash-pot acting at once would jump to c v = 1e4 N), and the force grows
+        // linearly from zero (the damping ramp keeps it proportional to the penetration).
         let force_at = |penetration: f64| rail_normal_force(penetration, 0.1, &flange);
         assert_eq!(force_at(0.0), 0.0);
-        assert!(
-            force_at(1e-9)
-                < 1e-9 * (RAIL_LATERAL_STIFFNESS + 0.1 * RAIL_LATERAL_DAMPING / DAMPING_RAMP_DEPTH)
-                    + 1e-12
-        );
+        assert!(force_at(1e-9) < 1.0, "jump at first touch: {} N", force_at(1e-9));
+        assert!((force_at(2e-9) / force_at(1e-9) - 2.0).abs() < 1e-9, "not linear near the edge");
         // Never negative, even when leaving fast.
         assert_eq!(rail_normal_force(1e-5, -10.0, &flange), 0.0);
     }

@@ -524,6 +524,9 @@ fn foot_on_segment(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) 
             let mut sigma = (lo + f_lo).clamp(lo, hi);
             for _ in 0..60 {
                 let value = f(sigma);
+                if value == 0.0 {
+                    return sigma; // exactly the foot (e.g. a point made by `frame(s)`)
+                }
                 if value > 0.0 {
                     lo = sigma;
                 } else {
@@ -535,7 +538,7 @@ fn foot_on_segment(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) 
                     + seg.curvature_at(sigma)
                         * offset.dot(&Vector2::new(-theta.sin(), theta.cos()));
                 let mut next = sigma - value / slope;
-                if !(next > lo && next < hi) || slope >= 0.0 {
+                if !(lo..=hi).contains(&next) || slope >= 0.0 {
                     next = 0.5 * (lo + hi);
                 }
                 if (next - sigma).abs() < 1e-13 * (1.0 + sigma.abs()) {
