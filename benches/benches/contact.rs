@@ -3,16 +3,16 @@
 //! the saturated linear model). Run: `cargo bench -p benches --bench contact`.
 use criterion::{Criterion, criterion_group, criterion_main};
 use sim::contact::{
-    CreepModel, Creepage, WheelGeometry, WheelRailModel, WheelSide, WheelState, evaluate_wheel,
-    tread_forces, tread_patch,
+    CreepModel, Creepage, TreadShape, WheelGeometry, WheelRailModel, WheelSide, WheelState,
+    evaluate_wheel, tread_forces, tread_patch,
 };
 use sim::track::Track;
 use std::hint::black_box;
 
-/// The outer (right) front wheel in the 50 m arc: 7 m/s, 8 mrad angle of attack towards the
-/// outer rail, pushed 0.5 mm past its flange clearance, with some slip and the curve's yaw rate.
-fn curving_wheel(track: &Track) -> WheelState {
-    let s = 40.0;
+/// The outer (right) front wheel at arc length `s` (40 m: the 50 m arc; 10 m: the clothoid):
+/// 7 m/s, 8 mrad angle of attack towards the outer rail, pushed 0.5 mm past its flange
+/// clearance, with some slip and the curve's yaw rate.
+fn curving_wheel(track: &Track, s: f64) -> WheelState {
     let frame = track.frame(s);
     let r0 = 0.32;
     let (sin, cos) = (frame.heading - 0.008).sin_cos();
@@ -27,20 +27,23 @@ fn curving_wheel(track: &Track) -> WheelState {
 
 fn bench_wheel(c: &mut Criterion) {
     let track = Track::study();
-    let wheel = curving_wheel(&track);
     let geometry = WheelGeometry::study(0.32, WheelSide::Right);
     let mut group = c.benchmark_group("wheel_evaluation");
-    for (name, creep_model) in [
-        ("linear", CreepModel::Linear),
-        ("saturated", CreepModel::Saturated),
-        ("she", CreepModel::ShenHedrickElkins),
-        ("fastsim", CreepModel::Fastsim),
-    ] {
+    let cases = [
+        ("linear", CreepModel::Linear, 40.0),
+        ("saturated", CreepModel::Saturated, 40.0),
+        ("she", CreepModel::ShenHedrickElkins, 40.0),
+        ("fastsim", CreepModel::Fastsim, 40.0),
+        ("saturated_in_clothoid", CreepModel::Saturated, 10.0),
+    ];
+    for (name, creep_model, s) in cases {
         let model = WheelRailModel {
             creep_model,
             ..Default::default()
         };
-        let check = evaluate_wheel(&model, &geometry, &track, &wheel, 40e3).unwrap();
+        let shape = TreadShape::new(&model, &geometry, &track).unwrap();
+        let wheel = curving_wheel(&track, s);
+        let check = evaluate_wheel(&model, &geometry, &shape, &track, &wheel, 40e3).unwrap();
         assert!(
             check.flange.normal_force > 0.0,
             "the benchmark wheel should be in flange contact"
@@ -50,6 +53,7 @@ fn bench_wheel(c: &mut Criterion) {
                 evaluate_wheel(
                     black_box(&model),
                     &geometry,
+                    &shape,
                     &track,
                     black_box(&wheel),
                     black_box(40e3),

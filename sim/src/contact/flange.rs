@@ -195,7 +195,24 @@ pub fn flange_contact(
     flange: &FlangeParameters,
     groove: &GrooveParameters,
 ) -> FlangeContact {
-    let coordinates = track.project(&wheel.position);
+    let s = track.project(&wheel.position).s;
+    flange_contact_near(wheel, s, wheel_radius, track, side, face, flange, groove)
+}
+
+/// [`flange_contact`] for a wheel whose arc length along the track is known to within a metre
+/// (`s_hint`, e.g. that of its tread contact), which spares the search of the whole track.
+#[allow(clippy::too_many_arguments)]
+pub fn flange_contact_near(
+    wheel: &WheelState,
+    s_hint: f64,
+    wheel_radius: f64,
+    track: &Track,
+    side: Side,
+    face: FlangeFace,
+    flange: &FlangeParameters,
+    groove: &GrooveParameters,
+) -> FlangeContact {
+    let coordinates = track.project_near(&wheel.position, s_hint);
     let frame = track.frame(coordinates.s);
     let axle = wheel.axle();
     // Towards the track centre from this rail: -side in the track's lateral direction.
@@ -242,7 +259,7 @@ pub fn flange_contact(
     let outward = cos_d * radial - face_sign * sin_d * towards_flange;
     let normal = -outward;
     // Lateral position of the point from the crown, measured towards the track centre.
-    let point_coordinates = track.project(&point);
+    let point_coordinates = track.project_near(&point, coordinates.s);
     let lambda = -side.sign() * (point_coordinates.lateral - track.rail_crown_offset(side));
     let velocity = wheel.material_velocity(&point);
     let point_frame = track.frame(point_coordinates.s);
@@ -331,8 +348,15 @@ mod tests {
         // linearly from zero (the damping ramp keeps it proportional to the penetration).
         let force_at = |penetration: f64| rail_normal_force(penetration, 0.1, &flange);
         assert_eq!(force_at(0.0), 0.0);
-        assert!(force_at(1e-9) < 1.0, "jump at first touch: {} N", force_at(1e-9));
-        assert!((force_at(2e-9) / force_at(1e-9) - 2.0).abs() < 1e-9, "not linear near the edge");
+        assert!(
+            force_at(1e-9) < 1.0,
+            "jump at first touch: {} N",
+            force_at(1e-9)
+        );
+        assert!(
+            (force_at(2e-9) / force_at(1e-9) - 2.0).abs() < 1e-9,
+            "not linear near the edge"
+        );
         // Never negative, even when leaving fast.
         assert_eq!(rail_normal_force(1e-5, -10.0, &flange), 0.0);
     }

@@ -108,9 +108,10 @@ pub fn tread_kinematics(
 ) -> TreadKinematics {
     let axle = wheel.axle();
     // Two passes: the second evaluates the rail at the contact point's own arc length.
-    let mut s = track.project(&wheel.position).s;
+    let wheel_s = track.project(&wheel.position).s;
+    let mut s = wheel_s;
     let mut result = None;
-    for _ in 0..2 {
+    for pass in 0..2 {
         let rail_frame = track.frame(s);
         let tangent = rail_frame.tangent;
         let head_centre = track.rail_head_centre(s, side);
@@ -136,7 +137,9 @@ pub fn tread_kinematics(
             head_centre + along_rail * tangent + track.rail_profile.head_radius * normal;
         let normal_gap = along_normal - wheel_radius - track.rail_profile.head_radius;
         result = Some((point, rail_point, normal, normal_gap, s));
-        s = track.project(&rail_point).s;
+        if pass == 0 {
+            s = track.project_near(&rail_point, wheel_s).s;
+        }
     }
     let (point, rail_point, normal, normal_gap, s) = result.expect("two passes ran");
     let mut longitudinal = axle.cross(&normal).normalize();

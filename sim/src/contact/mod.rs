@@ -22,7 +22,7 @@ pub use hertz::{ContactEllipse, HertzMethod, RelativeCurvature};
 pub use kalker::{KalkerCoefficients, kalker_coefficients};
 pub use kinematics::{ContactFrame, TreadKinematics, WheelState};
 pub use wheel::{
-    ForceAtPoint, TreadContact, WheelContact, WheelGeometry, WheelRailModel, WheelSide,
+    ForceAtPoint, TreadContact, TreadShape, WheelContact, WheelGeometry, WheelRailModel, WheelSide,
     evaluate_wheel, tread_forces, tread_patch,
 };
 

@@ -4,7 +4,7 @@
 use super::creep::{self, ContactPatch, CreepForces, CreepModel, Creepage};
 use super::fastsim::{FastsimSettings, fastsim};
 use super::flange::{
-    FlangeContact, FlangeFace, FlangeParameters, GrooveParameters, flange_contact,
+    FlangeContact, FlangeFace, FlangeParameters, GrooveParameters, flange_contact_near,
 };
 use super::hertz::{ContactEllipse, HertzMethod, RelativeCurvature, contact_ellipse};
 use super::kalker::{KalkerCoefficients, kalker_coefficients};
@@ -173,11 +173,51 @@ pub fn tread_patch(
     })
 }
 
+/// The tread's contact patch at unit load, built once per wheel. For a cylindrical tread on a
+/// circular rail head the Hertz shape (m, n, so a/b) and with it the Kalker coefficients depend
+/// on the radii and the material only; the semi-axes scale as N^(1/3) (Hertz 1895). So the
+/// exact elliptic-integral solve, most of the cost of a wheel evaluation, is done once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreadShape {
+    unit_load: ContactPatch,
+}
+
+impl TreadShape {
+    pub fn new(
+        model: &WheelRailModel,
+        geometry: &WheelGeometry,
+        track: &Track,
+    ) -> Result<Self, ContactError> {
+        let unit_load = tread_patch(
+            model,
+            geometry.rolling_radius,
+            track.rail_profile.head_radius,
+            1.0,
+        )?;
+        Ok(TreadShape { unit_load })
+    }
+    /// The patch under `normal_load` (N, > 0).
+    pub fn patch(&self, normal_load: f64) -> ContactPatch {
+        let (scale, e) = (normal_load.cbrt(), self.unit_load.ellipse);
+        let ellipse = ContactEllipse {
+            a: e.a * scale,
+            b: e.b * scale,
+        };
+        ContactPatch {
+            ellipse,
+            normal_load,
+            ..self.unit_load
+        }
+    }
+}
+
 /// Evaluate one wheel: `normal_load` is the tread's normal force (N, the constraint multiplier
-/// of the contact; <= 0 means no load and no tread forces).
+/// of the contact; <= 0 means no load and no tread forces). `shape` is this wheel's
+/// [`TreadShape`] (for this model, geometry and track).
 pub fn evaluate_wheel(
     model: &WheelRailModel,
     geometry: &WheelGeometry,
+    shape: &TreadShape,
     track: &Track,
     wheel: &WheelState,
     normal_load: f64,
@@ -200,12 +240,7 @@ pub fn evaluate_wheel(
         },
     };
     if normal_load > 0.0 {
-        let patch = tread_patch(
-            model,
-            geometry.rolling_radius,
-            track.rail_profile.head_radius,
-            normal_load,
-        )?;
+        let patch = shape.patch(normal_load);
         let (forces, u) = tread_forces(model, &patch, kinematics.creepage);
         let frame = &kinematics.frame;
         tread.ellipse = Some(patch.ellipse);
@@ -217,8 +252,10 @@ pub fn evaluate_wheel(
     }
     let default_groove = GrooveParameters::default();
     let groove_parameters = geometry.groove.as_ref().unwrap_or(&default_groove);
-    let flange = flange_contact(
+    let s = kinematics.s; // the tread contact's arc length: millimetres from the wheel's
+    let flange = flange_contact_near(
         wheel,
+        s,
         geometry.rolling_radius,
         track,
         geometry.side,
@@ -227,8 +264,9 @@ pub fn evaluate_wheel(
         groove_parameters,
     );
     let groove = geometry.groove.map(|g| {
-        flange_contact(
+        flange_contact_near(
             wheel,
+            s,
             geometry.rolling_radius,
             track,
             geometry.side,
@@ -277,7 +315,15 @@ mod tests {
                 creep_model,
                 ..Default::default()
             };
-            let c = evaluate_wheel(&model, &geometry, &track, &wheel, 30e3).unwrap();
+            let c = evaluate_wheel(
+                &model,
+                &geometry,
+                &TreadShape::new(&model, &geometry, &track).unwrap(),
+                &track,
+                &wheel,
+                30e3,
+            )
+            .unwrap();
             // Tread: Hertz ellipse of the 0.64 m wheel on the 0.2 m head at 30 kN
             // (reference/hertz_worked_examples.csv, COMPUTED row: a = 4.2758, b = 3.1267 mm).
             let e = c.tread.ellipse.unwrap();
@@ -293,7 +339,43 @@ mod tests {
             assert_eq!(c.groove.unwrap().normal_force, 0.0);
         }
         // Unloaded wheel: no tread forces, no error.
-        let c = evaluate_wheel(&WheelRailModel::default(), &geometry, &track, &wheel, 0.0).unwrap();
+        let c = evaluate_wheel(
+            &WheelRailModel::default(),
+            &geometry,
+            &TreadShape::new(&WheelRailModel::default(), &geometry, &track).unwrap(),
+            &track,
+            &wheel,
+            0.0,
+        )
+        .unwrap();
         assert!(c.tread.ellipse.is_none() && c.tread.applied.force == Vector3::zeros());
+    }
+
+    /// Scaling the unit-load patch is the exact Hertz solve at every load (a, b ~ N^(1/3)).
+    #[test]
+    fn tread_shape_scales_to_the_exact_patch_at_any_load() {
+        let (model, track) = (WheelRailModel::default(), Track::study());
+        for radius in [0.32, 0.1975] {
+            let geometry = WheelGeometry::study(radius, WheelSide::Left);
+            let shape = TreadShape::new(&model, &geometry, &track).unwrap();
+            for load in [10.0, 3e3, 30e3, 80e3, 2e5] {
+                let (scaled, exact) = (
+                    shape.patch(load),
+                    tread_patch(&model, radius, 0.2, load).unwrap(),
+                );
+                assert!((scaled.ellipse.a / exact.ellipse.a - 1.0).abs() < 1e-13);
+                assert!((scaled.ellipse.b / exact.ellipse.b - 1.0).abs() < 1e-13);
+                let (c, k) = (scaled.coefficients, exact.coefficients);
+                for (x, y) in [
+                    (c.c11, k.c11),
+                    (c.c22, k.c22),
+                    (c.c23, k.c23),
+                    (c.c33, k.c33),
+                ] {
+                    assert!((x / y - 1.0).abs() < 1e-12, "Kalker coefficient {x} vs {y}");
+                }
+                assert_eq!(scaled.normal_load, load);
+            }
+        }
     }
 }

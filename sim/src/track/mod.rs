@@ -417,6 +417,28 @@ impl Track {
     /// Projection of a point onto the centre line: the arc length of the foot of the
     /// perpendicular, and the lateral and vertical offsets in the track frame there.
     ///
+    /// Projection of a point near a known one (within a metre or so, with `s_hint` its arc
+    /// length): Newton on the foot condition (p - r(s)) . t(s) = 0 from `s_hint`, whose slope
+    /// is -(1 - kappa l). Converges to rounding in two or three steps where the full
+    /// [`Track::project`] searches every segment; used for contact points beside a wheel.
+    pub fn project_near(&self, point: &Vector3<f64>, s_hint: f64) -> TrackCoordinates {
+        let mut frame = self.frame(s_hint);
+        for _ in 0..4 {
+            let d = point - frame.position;
+            let step = d.dot(&frame.tangent) / (1.0 - frame.curvature * d.dot(&frame.lateral));
+            frame = self.frame(frame.s + step);
+            if step.abs() < 1e-12 {
+                break;
+            }
+        }
+        let d = point - frame.position;
+        TrackCoordinates {
+            s: frame.s,
+            lateral: d.dot(&frame.lateral),
+            vertical: d.dot(&frame.up),
+        }
+    }
+
     /// Each segment is solved on its own (closed form for straights and arcs, safeguarded Newton
     /// for transitions) and the nearest foot wins, so the result does not depend on a starting
     /// guess and stays correct in tight curves (the only requirement is that the point lies
@@ -692,6 +714,19 @@ mod proptests {
             let rebuilt = frame.position + c.lateral * frame.lateral + c.vertical * frame.up;
             prop_assert!((rebuilt - point).norm() < 1e-9);
             prop_assert!((point - frame.position).dot(&frame.tangent).abs() < 1e-9);
+        }
+
+        /// From a hint within a metre, the local projection finds what the full search finds,
+        /// through the straight, the clothoid and the 50 m arc.
+        #[test]
+        fn projection_near_a_hint_agrees_with_the_full_search(s in 0.0f64..110.0, offset in -1.0f64..1.0, z in -0.5f64..0.5, miss in -1.0f64..1.0) {
+            let track = Track::study();
+            let start = track.frame(s);
+            let point = start.position + offset * start.lateral + z * start.up;
+            let (near, full) = (track.project_near(&point, s + miss), track.project(&point));
+            prop_assert!((near.s - full.s).abs() < 1e-10, "s {} vs {}", near.s, full.s);
+            prop_assert!((near.lateral - full.lateral).abs() < 1e-10);
+            prop_assert!((near.vertical - full.vertical).abs() < 1e-10);
         }
     }
 }
