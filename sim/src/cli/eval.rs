@@ -237,12 +237,12 @@ fn reduce(
     let info = model.info();
     let (nq, nc) = (info.nq(), model.constraint_count());
     let pins = coordinate_indices(info, pinned)?;
-    if pins.len() > nq - nc {
+    if pins.len() > nq.saturating_sub(nc) {
         return Err(CliError::input(format!(
             "--independent: {} coordinates given but model `{}` has only {} degrees of freedom",
             pins.len(),
             info.name,
-            nq - nc
+            nq.saturating_sub(nc)
         )));
     }
     let sys = ConstrainedSystem::new(model);
@@ -258,7 +258,9 @@ fn reduce(
     };
     let assembly = red.assemble(&sys, &mut q, &mut qd, &at).map_err(|e| {
         CliError::failure(format!(
-            "cannot assemble model `{}` from the given state (max |Phi| = {given_residual:.3e} there; after Newton: {:.3e}): {e}",
+            "cannot assemble model `{}` from the given state (max |Phi| = {given_residual:.3e} there; after Newton: {:.3e}): {e}\n  \
+             help: give --state coordinates near a closed configuration (the loop's dependent coordinates are solved from there), \
+             and --independent for the coordinates to keep as given",
             info.name,
             max_residual(model, state, &q)
         ))
@@ -296,6 +298,15 @@ fn coordinate_indices(
     info: &model_api::ModelInfo,
     names: &[String],
 ) -> Result<Vec<usize>, CliError> {
+    if let Some(name) = names
+        .iter()
+        .enumerate()
+        .find_map(|(k, n)| names[..k].contains(n).then_some(n))
+    {
+        return Err(CliError::input(format!(
+            "--independent: coordinate `{name}` is listed twice"
+        )));
+    }
     names
         .iter()
         .map(|name| {
