@@ -1,0 +1,119 @@
+//! The per-step path allocates nothing, on the real path: generated equations, coordinate
+//! partitioning with a re-partition inside the counted window, the augmented form with its
+//! projection, and a runtime constraint built from a generated model's sensor kinematics. A
+//! counting global allocator (per thread, so other tests cannot interfere) counts every
+//! allocation made while DOPRI5 integrates.
+use sim::constraints::ode::{AugmentedOde, ReducedOde};
+use sim::constraints::{
+    Augmented, AugmentedOptions, ConstrainedSystem, Reducer, ReducerOptions, RuntimeConstraint,
+    SensorFixed,
+};
+use sim::integrate::{Dopri5, Integrator, OdeSystem};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// Allocations while integrating `ode` from t0 to t1 (the workspace made beforehand).
+fn allocations_while_integrating<S: OdeSystem>(
+    ode: &mut S,
+    y: &mut [f64],
+    t0: f64,
+    t1: f64,
+) -> usize {
+    let solver = Dopri5 {
+        max_steps: 1_000_000,
+        ..Dopri5::with_tolerances(1e-10, 1e-10)
+    };
+    let mut ws = solver.workspace(y.len());
+    solver
+        .integrate(ode, t0, t0 + 1e-3, y, &mut ws)
+        .ok()
+        .expect("warm-up step");
+    let before = allocations();
+    solver
+        .integrate(ode, t0 + 1e-3, t1, y, &mut ws)
+        .ok()
+        .expect("integrates");
+    allocations() - before
+}
+
+#[test]
+fn the_integration_step_allocates_nothing() {
+    // four-bar from the rocker angle imposed independent: it must re-partition within 2 s
+    let model = generated::by_name("four_bar").unwrap();
+    let sys = ConstrainedSystem::new(model.as_ref());
+    let mut reducer = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    reducer.pin_independent(&[0]);
+    let mut ode = ReducedOde::new(sys, reducer);
+    let mut y = vec![0.0, -0.947, -1.895, 25.0, 0.0, 0.0];
+    ode.assemble(0.0, &mut y).unwrap();
+    ode.reducer.pin_independent(&[]);
+    ode.reducer.set_partition(&[2]).unwrap();
+    assert_eq!(
+        allocations_while_integrating(&mut ode, &mut y, 0.0, 2.0),
+        0,
+        "coordinate partitioning"
+    );
+    assert!(
+        ode.reducer.stats().repartitions >= 1,
+        "the window should hold a re-partition"
+    );
+
+    // the same loop in the augmented form, projected after every step
+    let sys = ConstrainedSystem::new(model.as_ref());
+    let mut ode = AugmentedOde::new(
+        sys,
+        Augmented::new(&sys, AugmentedOptions::default()).unwrap(),
+    );
+    let mut y = vec![0.0, -0.947, -1.895, 5.0, 0.0, 0.0];
+    assert_eq!(
+        allocations_while_integrating(&mut ode, &mut y, 0.0, 0.5),
+        0,
+        "augmented form"
+    );
+
+    // a runtime constraint from sensor kinematics: the free body's corner held at a ground
+    // point (a spherical pendulum made at run time)
+    let body = generated::by_name("free_body").unwrap();
+    let pin = SensorFixed {
+        sensor: 0,
+        ground_point: [0.0; 3],
+        directions: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+    let runtime: [&dyn RuntimeConstraint; 1] = [&pin];
+    let sys = ConstrainedSystem::with_runtime(body.as_ref(), &runtime);
+    let mut ode = ReducedOde::new(sys, Reducer::new(&sys, ReducerOptions::default()).unwrap());
+    let mut y = vec![0.0, 0.0, -0.5, 0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 0.5, -0.3, 1.0];
+    ode.assemble(0.0, &mut y).unwrap();
+    assert_eq!(
+        allocations_while_integrating(&mut ode, &mut y, 0.0, 0.5),
+        0,
+        "runtime sensor constraint"
+    );
+}
