@@ -222,7 +222,8 @@ mod tests {
         // a = 8, b = 4 mm, N = 82 kN, mu = 0.3, eta = -0.000625, phi = 0.000625 rad/mm.
         let patch = patch_mm(8.0, 4.0, 82000.0, 0.3);
         let creepage = Creepage::new(0.0, -0.000625, 0.625);
-        // (bound, Fy N, Mz N mm, tolerance on Fy, on Mz). The elliptic bound reproduces CONTACT's
+        // (bound, Fy N, Mz N mm, band of the relative deviation of Fy, of Mz; measured 6.3 %,
+        // 4.2 % parabolic and 0.5 %, 8.0 % elliptic). The elliptic bound reproduces CONTACT's
         // FASTSIM to 0.5 % in Fy; with the parabolic bound and spin, CONTACT's variant is 6 %
         // below this one (its spin flexibility is not documented in the reference); M_z, which
         // the simplified theory does not tie to C33, agrees to 4 % and 8 %.
@@ -231,10 +232,16 @@ mod tests {
                 TractionBound::Parabolic,
                 -15050.0_f64,
                 -39000.0_f64,
-                0.07,
-                0.05,
+                (0.055, 0.07),
+                (0.035, 0.05),
             ),
-            (TractionBound::Elliptic, -14800.0, -48290.0, 0.01, 0.09),
+            (
+                TractionBound::Elliptic,
+                -14800.0,
+                -48290.0,
+                (0.0, 0.01),
+                (0.07, 0.09),
+            ),
         ];
         for (bound, fy_ref, mz_ref, fy_tol, mz_tol) in cases {
             let f = fastsim(
@@ -246,14 +253,19 @@ mod tests {
                 },
             );
             assert!(f.fx.abs() < 1e-6 * fy_ref.abs());
+            // known deviations, as two-sided bands: a change either way is caught
+            let (dy, dz) = (
+                (f.fy / fy_ref - 1.0).abs(),
+                (f.mz * 1e3 / mz_ref - 1.0).abs(),
+            );
             assert!(
-                (f.fy / fy_ref - 1.0).abs() < fy_tol,
-                "{bound:?}: Fy {} vs {fy_ref}",
+                fy_tol.0 <= dy && dy < fy_tol.1,
+                "{bound:?}: Fy {} vs {fy_ref} ({dy:.4})",
                 f.fy
             );
             assert!(
-                (f.mz * 1e3 / mz_ref - 1.0).abs() < mz_tol,
-                "{bound:?}: Mz {} vs {mz_ref}",
+                mz_tol.0 <= dz && dz < mz_tol.1,
+                "{bound:?}: Mz {} vs {mz_ref} ({dz:.4})",
                 f.mz * 1e3
             );
         }
