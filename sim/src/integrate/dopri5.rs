@@ -166,16 +166,24 @@ impl Integrator for Dopri5 {
         ws: &mut Dopri5Workspace,
     ) -> Result<Stats, IntegrateError<S::Error>> {
         let n = y.len();
-        if ws.stage.len() != n
-            || sys.dim() != n
-            || t1 < t0
-            || self.rtol.is_nan()
-            || self.atol.is_nan()
-            || self.rtol < 0.0
-            || self.atol < 0.0
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let problem = if ws.stage.len() != n || sys.dim() != n {
+            Some("dimension mismatch between the system, the state and the workspace")
+        } else if !(t0.is_finite() && t1.is_finite()) || t1 < t0 {
+            Some("times must be finite with t1 >= t0")
+        } else if self.rtol.is_nan() || self.atol.is_nan() || self.rtol < 0.0 || self.atol < 0.0 {
+            Some("tolerances must be non-negative numbers")
+        } else if self.h_init.is_some_and(|h| !positive(h))
+            || !(self.h_min >= 0.0)
+            || !(self.h_max > 0.0)
         {
+            Some("steps must be positive (h_init finite, h_min >= 0, h_max > 0)")
+        } else {
+            None
+        };
+        if let Some(what) = problem {
             return Err(IntegrateError::InvalidInput {
-                what: "dopri5: dimension mismatch, t1 < t0 or negative tolerance".into(),
+                what: format!("dopri5: {what}"),
             });
         }
         let mut stats = Stats::default();

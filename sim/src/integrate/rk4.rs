@@ -39,9 +39,14 @@ impl Integrator for Rk4 {
         ws: &mut Rk4Workspace,
     ) -> Result<Stats, IntegrateError<S::Error>> {
         let n = y.len();
-        if ws.k1.len() != n || sys.dim() != n || self.h.is_nan() || self.h <= 0.0 {
+        if ws.k1.len() != n
+            || sys.dim() != n
+            || !self.h.is_finite()
+            || self.h <= 0.0
+            || !(t1 - t0).is_finite()
+        {
             return Err(IntegrateError::InvalidInput {
-                what: "rk4: dimension or step size".into(),
+                what: "rk4: dimension mismatch, a step that is not a positive number, or an infinite span".into(),
             });
         }
         let mut stats = Stats::default();

@@ -182,3 +182,69 @@ fn dopri5_fixed_step_global_order_is_five() {
         );
     }
 }
+
+/// Options that cannot work are input errors at once, not a failure deep in the run.
+#[test]
+fn invalid_options_are_input_errors() {
+    let bad = [
+        Dopri5 {
+            h_init: Some(0.0),
+            ..Dopri5::default()
+        },
+        Dopri5 {
+            h_init: Some(f64::NAN),
+            ..Dopri5::default()
+        },
+        Dopri5 {
+            h_max: 0.0,
+            ..Dopri5::default()
+        },
+        Dopri5 {
+            rtol: f64::NAN,
+            ..Dopri5::default()
+        },
+    ];
+    for solver in bad {
+        let mut ws = solver.workspace(2);
+        let r = solver.integrate(&mut Oscillator, 0.0, 1.0, &mut [1.0, 0.0], &mut ws);
+        assert!(
+            matches!(r, Err(IntegrateError::InvalidInput { .. })),
+            "{solver:?}: {r:?}"
+        );
+    }
+    let solver = Dopri5::default();
+    let mut ws = solver.workspace(2);
+    let r = solver.integrate(
+        &mut Oscillator,
+        0.0,
+        f64::INFINITY,
+        &mut [1.0, 0.0],
+        &mut ws,
+    );
+    assert!(
+        matches!(r, Err(IntegrateError::InvalidInput { .. })),
+        "infinite end time: {r:?}"
+    );
+    for h in [f64::NAN, 0.0, -1.0] {
+        let rk = Rk4 { h };
+        let mut ws = rk.workspace(2);
+        let r = rk.integrate(&mut Oscillator, 0.0, 1.0, &mut [1.0, 0.0], &mut ws);
+        assert!(
+            matches!(r, Err(IntegrateError::InvalidInput { .. })),
+            "rk4 h = {h}: {r:?}"
+        );
+    }
+    let rk = Rk4 { h: 0.1 };
+    let mut ws = rk.workspace(2);
+    let r = rk.integrate(
+        &mut Oscillator,
+        0.0,
+        f64::INFINITY,
+        &mut [1.0, 0.0],
+        &mut ws,
+    );
+    assert!(
+        matches!(r, Err(IntegrateError::InvalidInput { .. })),
+        "rk4 infinite span: {r:?}"
+    );
+}
