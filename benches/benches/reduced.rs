@@ -27,7 +27,7 @@ fn reduced(c: &mut Criterion) {
             let params = model.info().default_parameters();
             let sys = ConstrainedSystem::new(model.as_ref());
             let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-            red.pin_independent(&pins);
+            red.pin_independent(&pins).unwrap();
             let at = TimeInputs { t: 0.0, driven: &[], params: &params };
             let (mut q0, mut qd0) = (q_guess.clone(), qd_guess.clone());
             red.assemble(&sys, &mut q0, &mut qd0, &at).expect("assembles");

@@ -6,7 +6,8 @@
 use codegen::{InterpretedModel, NumericModel};
 use model_api::{ConstraintEval, Dynamics, Inputs};
 use sim::constraints::{
-    ode::ReducedOde, Augmented, AugmentedOptions, ConstrainedSystem, Reducer, ReducerOptions, TimeInputs,
+    Augmented, AugmentedOptions, ConstrainedSystem, Reducer, ReducerOptions, TimeInputs,
+    ode::ReducedOde,
 };
 use sim::integrate::{Dopri5, Integrator};
 use std::f64::consts::PI;
@@ -45,7 +46,10 @@ fn spec(name: &str) -> model_spec::Model {
 fn engines(name: &str) -> Vec<(&'static str, Box<dyn Dynamics>)> {
     let s = spec(name);
     vec![
-        ("generated", generated::by_name(name).unwrap() as Box<dyn Dynamics>),
+        (
+            "generated",
+            generated::by_name(name).unwrap() as Box<dyn Dynamics>,
+        ),
         ("numeric", Box::new(NumericModel::new(s.clone()))),
         ("interpreted", Box::new(InterpretedModel::new(&s))),
     ]
@@ -54,7 +58,16 @@ fn engines(name: &str) -> Vec<(&'static str, Box<dyn Dynamics>)> {
 fn eval(model: &dyn Dynamics, q: &[f64], qd: &[f64]) -> ConstraintEval {
     let params = model.info().default_parameters();
     let mut c = ConstraintEval::new(model.constraint_count(), q.len());
-    model.constraints(&Inputs { q, qd, driven: &[], t: 0.0, params: &params }, &mut c);
+    model.constraints(
+        &Inputs {
+            q,
+            qd,
+            driven: &[],
+            t: 0.0,
+            params: &params,
+        },
+        &mut c,
+    );
     c
 }
 
@@ -84,16 +97,26 @@ fn jacobian_and_gamma_match_finite_differences_in_every_engine() {
         assert!(m > 0, "{name}: no constraint equations compiled");
         for trial in 0..4 {
             // random states around the nominal configuration (Phi need not vanish)
-            let q: Vec<f64> = nominal(name).iter().map(|v| v + rng.uniform(-1.0, 1.0)).collect();
+            let q: Vec<f64> = nominal(name)
+                .iter()
+                .map(|v| v + rng.uniform(-1.0, 1.0))
+                .collect();
             let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
             let reference = eval(all[0].1.as_ref(), &q, &qd);
             for (engine, model) in &all {
                 let c = eval(model.as_ref(), &q, &qd);
                 let ctx = format!("{name} [{engine}] trial {trial} at q = {q:?}, qd = {qd:?}");
                 // engines agree with the generated code
-                for (what, a, b) in [("phi", &c.phi, &reference.phi), ("phi_q", &c.phi_q, &reference.phi_q), ("gamma", &c.gamma, &reference.gamma)] {
+                for (what, a, b) in [
+                    ("phi", &c.phi, &reference.phi),
+                    ("phi_q", &c.phi_q, &reference.phi_q),
+                    ("gamma", &c.gamma, &reference.gamma),
+                ] {
                     for (k, (x, y)) in a.iter().zip(b.iter()).enumerate() {
-                        assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{ctx}: {what}[{k}] = {x}, generated gives {y}");
+                        assert!(
+                            (x - y).abs() <= 1e-12 * (1.0 + y.abs()),
+                            "{ctx}: {what}[{k}] = {x}, generated gives {y}"
+                        );
                     }
                 }
                 // Phi_q by central differences, h = 1e-6: truncation ~1e-13, rounding ~1e-10
@@ -106,19 +129,40 @@ fn jacobian_and_gamma_match_finite_differences_in_every_engine() {
                     for i in 0..m {
                         let fd = (pp[i] - pm[i]) / (2.0 * h);
                         let got = c.phi_q[i * n + j];
-                        assert!((got - fd).abs() <= 1e-8, "{ctx}: Phi_q[{i}][{j}] = {got}, finite difference {fd}");
+                        assert!(
+                            (got - fd).abs() <= 1e-8,
+                            "{ctx}: Phi_q[{i}][{j}] = {got}, finite difference {fd}"
+                        );
                     }
                 }
                 // no explicit time dependence (no driven coordinates)
-                assert!(amax(&c.phi_t) <= 1e-15, "{ctx}: Phi_t = {:?}, expected 0", c.phi_t);
+                assert!(
+                    amax(&c.phi_t) <= 1e-15,
+                    "{ctx}: Phi_t = {:?}, expected 0",
+                    c.phi_t
+                );
                 // gamma = -d^2/dt^2 Phi(q + t q') at t = 0, five-point stencil, h = 1e-3:
                 // truncation ~h^4 |Phi''''| ~ 1e-11, rounding ~16 eps / (12 h^2) ~ 3e-10
                 let h = 1e-3;
-                let at = |s: f64| phi(model.as_ref(), &q.iter().zip(&qd).map(|(a, b)| a + s * b).collect::<Vec<_>>());
+                let at = |s: f64| {
+                    phi(
+                        model.as_ref(),
+                        &q.iter()
+                            .zip(&qd)
+                            .map(|(a, b)| a + s * b)
+                            .collect::<Vec<_>>(),
+                    )
+                };
                 let (f2, f1, f0, g1, g2) = (at(2.0 * h), at(h), at(0.0), at(-h), at(-2.0 * h));
                 for i in 0..m {
-                    let d2 = (-f2[i] + 16.0 * f1[i] - 30.0 * f0[i] + 16.0 * g1[i] - g2[i]) / (12.0 * h * h);
-                    assert!((c.gamma[i] + d2).abs() <= 1e-7, "{ctx}: gamma[{i}] = {}, -d2Phi/dt2 = {}", c.gamma[i], -d2);
+                    let d2 = (-f2[i] + 16.0 * f1[i] - 30.0 * f0[i] + 16.0 * g1[i] - g2[i])
+                        / (12.0 * h * h);
+                    assert!(
+                        (c.gamma[i] + d2).abs() <= 1e-7,
+                        "{ctx}: gamma[{i}] = {}, -d2Phi/dt2 = {}",
+                        c.gamma[i],
+                        -d2
+                    );
                 }
             }
         }
@@ -133,14 +177,19 @@ fn jacobian_and_gamma_match_finite_differences_in_every_engine() {
 fn assemble_at_crank(name: &str, model: &dyn Dynamics, theta: f64) -> (Reducer, Vec<f64>) {
     let sys = ConstrainedSystem::new(model);
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-    red.pin_independent(&[0]);
+    red.pin_independent(&[0]).unwrap();
     let params = model.info().default_parameters();
-    let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+    let at = TimeInputs {
+        t: 0.0,
+        driven: &[],
+        params: &params,
+    };
     let mut q = nominal(name);
     let steps = (theta.abs() / 0.1).ceil().max(1.0) as usize;
     for s in 0..=steps {
         q[0] = theta * s as f64 / steps as f64;
-        red.assemble_positions(&sys, &mut q, &at).unwrap_or_else(|e| panic!("{name} at crank angle {}: {e}", q[0]));
+        red.assemble_positions(&sys, &mut q, &at)
+            .unwrap_or_else(|e| panic!("{name} at crank angle {}: {e}", q[0]));
     }
     (red, q)
 }
@@ -152,12 +201,17 @@ fn four_bar_rocker_and_coupler_follow_the_closed_form_over_a_revolution() {
     let sys = ConstrainedSystem::new(model.as_ref());
     let (mut red, mut q) = assemble_at_crank("four_bar", model.as_ref(), 0.0);
     let params = model.info().default_parameters();
-    let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+    let at = TimeInputs {
+        t: 0.0,
+        driven: &[],
+        params: &params,
+    };
     let mut worst: f64 = 0.0;
     for k in 0..=720 {
         let theta = 2.0 * PI * k as f64 / 720.0;
         q[0] = theta;
-        red.assemble_positions(&sys, &mut q, &at).unwrap_or_else(|e| panic!("theta = {theta}: {e}"));
+        red.assemble_positions(&sys, &mut q, &at)
+            .unwrap_or_else(|e| panic!("theta = {theta}: {e}"));
         // Planar angles beta = -angle (rotations about +y turn x toward -z). Freudenstein:
         // P cos(beta) + Q sin(beta) = R, the rocker above the ground link (+ branch).
         let alpha = -theta;
@@ -171,8 +225,16 @@ fn four_bar_rocker_and_coupler_follow_the_closed_form_over_a_revolution() {
         let (bx, bz) = (d + c * beta.cos(), c * beta.sin());
         let phi = -(bz - az).atan2(bx - ax) - theta;
         let (e_psi, e_phi) = (wrap(q[2] - psi), wrap(q[1] - phi));
-        assert!(e_psi.abs() < 1e-10, "theta = {theta}: rocker angle {} , closed form {psi} (error {e_psi:e})", q[2]);
-        assert!(e_phi.abs() < 1e-10, "theta = {theta}: coupler angle {} , closed form {phi} (error {e_phi:e})", q[1]);
+        assert!(
+            e_psi.abs() < 1e-10,
+            "theta = {theta}: rocker angle {} , closed form {psi} (error {e_psi:e})",
+            q[2]
+        );
+        assert!(
+            e_phi.abs() < 1e-10,
+            "theta = {theta}: coupler angle {} , closed form {phi} (error {e_phi:e})",
+            q[1]
+        );
         worst = worst.max(e_psi.abs()).max(e_phi.abs());
     }
     eprintln!("four_bar: worst angle error over a revolution {worst:e} rad");
@@ -185,17 +247,30 @@ fn slider_position_follows_the_closed_form_over_a_revolution() {
     let sys = ConstrainedSystem::new(model.as_ref());
     let (mut red, mut q) = assemble_at_crank("slider_crank", model.as_ref(), 0.0);
     let params = model.info().default_parameters();
-    let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+    let at = TimeInputs {
+        t: 0.0,
+        driven: &[],
+        params: &params,
+    };
     for k in 0..=720 {
         let theta = 2.0 * PI * k as f64 / 720.0;
         q[0] = theta;
-        red.assemble_positions(&sys, &mut q, &at).unwrap_or_else(|e| panic!("theta = {theta}: {e}"));
+        red.assemble_positions(&sys, &mut q, &at)
+            .unwrap_or_else(|e| panic!("theta = {theta}: {e}"));
         let s = r * theta.cos() + (l * l - r * r * theta.sin().powi(2)).sqrt();
         // the conrod's absolute angle: its end at height 0 from the crank pin at -r sin(theta)
         let rod_angle = (r * theta.sin() / l).asin(); // planar, x toward z
         let phi = -rod_angle - theta;
-        assert!((q[2] - s).abs() < 1e-10, "theta = {theta}: slider at {}, closed form {s}", q[2]);
-        assert!(wrap(q[1] - phi).abs() < 1e-10, "theta = {theta}: conrod angle {}, closed form {phi}", q[1]);
+        assert!(
+            (q[2] - s).abs() < 1e-10,
+            "theta = {theta}: slider at {}, closed form {s}",
+            q[2]
+        );
+        assert!(
+            wrap(q[1] - phi).abs() < 1e-10,
+            "theta = {theta}: conrod angle {}, closed form {phi}",
+            q[1]
+        );
     }
 }
 
@@ -205,7 +280,11 @@ fn spatial_loop_has_full_row_rank_and_one_dof_over_a_revolution() {
     let sys = ConstrainedSystem::new(model.as_ref());
     let (mut red, mut q) = assemble_at_crank("spatial_loop", model.as_ref(), 0.0);
     let params = model.info().default_parameters();
-    let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+    let at = TimeInputs {
+        t: 0.0,
+        driven: &[],
+        params: &params,
+    };
     let (mut sigma_min, mut psi_lo, mut psi_hi) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..=360 {
         q[0] = 2.0 * PI * k as f64 / 360.0;
@@ -214,18 +293,30 @@ fn spatial_loop_has_full_row_rank_and_one_dof_over_a_revolution() {
         let jac = nalgebra::DMatrix::from_row_slice(3, 4, &c.phi_q);
         let sv = jac.singular_values();
         let s = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-        assert!(s > 0.02, "theta = {}: smallest singular value of Phi_q {s} (q = {q:?})", q[0]);
+        assert!(
+            s > 0.02,
+            "theta = {}: smallest singular value of Phi_q {s} (q = {q:?})",
+            q[0]
+        );
         // the Jacobian of the spatial closure couples all three ground directions
         for i in 0..3 {
-            assert!(c.phi_q[i * 4..i * 4 + 4].iter().any(|v| v.abs() > 1e-3), "row {i} vanishes at {q:?}");
+            assert!(
+                c.phi_q[i * 4..i * 4 + 4].iter().any(|v| v.abs() > 1e-3),
+                "row {i} vanishes at {q:?}"
+            );
         }
         sigma_min = sigma_min.min(s);
         psi_lo = psi_lo.min(q[3]);
         psi_hi = psi_hi.max(q[3]);
     }
-    eprintln!("spatial_loop: smallest singular value of Phi_q {sigma_min:.4}, rocker in [{psi_lo:.4}, {psi_hi:.4}] rad");
+    eprintln!(
+        "spatial_loop: smallest singular value of Phi_q {sigma_min:.4}, rocker in [{psi_lo:.4}, {psi_hi:.4}] rad"
+    );
     // the range stated in spatial_loop.toml and docs/loops.md
-    assert!((psi_lo + 0.166).abs() < 2e-3 && (psi_hi - 0.749).abs() < 2e-3, "rocker range [{psi_lo}, {psi_hi}]");
+    assert!(
+        (psi_lo + 0.166).abs() < 2e-3 && (psi_hi - 0.749).abs() < 2e-3,
+        "rocker range [{psi_lo}, {psi_hi}]"
+    );
 }
 
 // ---- the ball pendulum's multiplier is the rod tension -------------------------------------
@@ -236,23 +327,42 @@ fn ball_pendulum_multiplier_is_the_rod_tension_along_a_planar_swing() {
     let (m, l, g) = (2.0, 0.5, 9.81);
     let sys = ConstrainedSystem::new(model.as_ref());
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-    red.pin_independent(&[3, 4, 5]); // yaw, pitch, roll independent: the translations follow
+    red.pin_independent(&[3, 4, 5]).unwrap(); // yaw, pitch, roll independent: the translations follow
     let mut ode = ReducedOde::new(sys, red);
     // swing in the x-z plane: pitch 1.2 rad from hanging, at rest; translations assembled
     let mut y = vec![0.0, 0.0, -0.5, 0.0, 1.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     ode.assemble(0.0, &mut y).unwrap();
     let expected_com = [-l * 1.2f64.sin(), 0.0, -l * 1.2f64.cos()];
     for k in 0..3 {
-        assert!((y[k] - expected_com[k]).abs() < 1e-12, "assembled centre of mass {:?}, expected {expected_com:?}", &y[..3]);
+        assert!(
+            (y[k] - expected_com[k]).abs() < 1e-12,
+            "assembled centre of mass {:?}, expected {expected_com:?}",
+            &y[..3]
+        );
     }
-    let solver = Dopri5 { max_steps: 1_000_000, ..Dopri5::with_tolerances(1e-11, 1e-11) };
+    let solver = Dopri5 {
+        max_steps: 1_000_000,
+        ..Dopri5::with_tolerances(1e-11, 1e-11)
+    };
     let mut ws = solver.workspace(y.len());
     let params = model.info().default_parameters();
-    let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+    let at = TimeInputs {
+        t: 0.0,
+        driven: &[],
+        params: &params,
+    };
     let mut worst: f64 = 0.0;
     let mut seen_bottom = false;
     for k in 1..=60 {
-        solver.integrate(&mut ode, (k - 1) as f64 * 0.05, k as f64 * 0.05, &mut y, &mut ws).unwrap();
+        solver
+            .integrate(
+                &mut ode,
+                (k - 1) as f64 * 0.05,
+                k as f64 * 0.05,
+                &mut y,
+                &mut ws,
+            )
+            .unwrap();
         let (q, qd) = (&y[..6], &y[6..]);
         let r = ode.reducer.accelerations(&ode.sys, &at.at(q, qd)).unwrap();
         let (theta, rate) = (q[4], qd[4]);
@@ -262,9 +372,20 @@ fn ball_pendulum_multiplier_is_the_rod_tension_along_a_planar_swing() {
         let tension = r.lambda[0] * n[0] + r.lambda[1] * n[1] + r.lambda[2] * n[2];
         let closed = m * (g * theta.cos() + l * rate * rate);
         let e = (tension - closed).abs();
-        assert!(e < 1e-9 * m * g, "t = {}: pitch {theta}, rate {rate}: tension lambda.n = {tension}, closed form {closed}", k as f64 * 0.05);
-        assert!(r.lambda[1].abs() < 1e-12, "out-of-plane multiplier {}", r.lambda[1]);
-        assert!(q[1].abs() < 1e-12 && q[3].abs() < 1e-12 && q[5].abs() < 1e-12, "left the plane: {q:?}");
+        assert!(
+            e < 1e-9 * m * g,
+            "t = {}: pitch {theta}, rate {rate}: tension lambda.n = {tension}, closed form {closed}",
+            k as f64 * 0.05
+        );
+        assert!(
+            r.lambda[1].abs() < 1e-12,
+            "out-of-plane multiplier {}",
+            r.lambda[1]
+        );
+        assert!(
+            q[1].abs() < 1e-12 && q[3].abs() < 1e-12 && q[5].abs() < 1e-12,
+            "left the plane: {q:?}"
+        );
         worst = worst.max(e);
     }
     assert!(seen_bottom, "the swing did not pass the bottom");
@@ -284,38 +405,68 @@ struct Run {
 /// Integrates `[q0; qd0]` (assembled first with `pins` independent, then from `partition` if
 /// given, with no pins) with ReducedOde and DOPRI5 at
 /// rtol = atol = 1e-12, checking every 0.1 s. Energy drift relative to max(|E0|, K0).
-fn run(name: &str, q0: &[f64], qd0: &[f64], pins: &[usize], partition: Option<&[usize]>, seconds: f64) -> Run {
+fn run(
+    name: &str,
+    q0: &[f64],
+    qd0: &[f64],
+    pins: &[usize],
+    partition: Option<&[usize]>,
+    seconds: f64,
+) -> Run {
     let model = generated::by_name(name).unwrap();
     let numeric = NumericModel::new(spec(name));
     let params = model.info().default_parameters();
     let n = q0.len();
     let sys = ConstrainedSystem::new(model.as_ref());
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-    red.pin_independent(pins);
+    red.pin_independent(pins).unwrap();
     let mut ode = ReducedOde::new(sys, red);
     let mut y: Vec<f64> = q0.iter().chain(qd0).copied().collect();
     ode.assemble(0.0, &mut y).unwrap();
     if let Some(p) = partition {
         // from here on the reducer chooses freely, starting from the imposed partition
-        ode.reducer.pin_independent(&[]);
+        ode.reducer.pin_independent(&[]).unwrap();
         ode.reducer.set_partition(p).unwrap();
     }
-    let energy = |y: &[f64]| numeric.energy(&Inputs { q: &y[..n], qd: &y[n..], driven: &[], t: 0.0, params: &params });
+    let energy = |y: &[f64]| {
+        numeric.energy(&Inputs {
+            q: &y[..n],
+            qd: &y[n..],
+            driven: &[],
+            t: 0.0,
+            params: &params,
+        })
+    };
     let e0 = energy(&y);
     let scale = e0.total().abs().max(e0.kinetic);
-    let solver = Dopri5 { max_steps: 1_000_000, ..Dopri5::with_tolerances(1e-12, 1e-12) };
+    let solver = Dopri5 {
+        max_steps: 1_000_000,
+        ..Dopri5::with_tolerances(1e-12, 1e-12)
+    };
     let mut ws = solver.workspace(y.len());
-    let mut out = Run { max_residual: 0.0, max_velocity_residual: 0.0, drift: 0.0, repartitions: 0, crank_travel: 0.0 };
+    let mut out = Run {
+        max_residual: 0.0,
+        max_velocity_residual: 0.0,
+        drift: 0.0,
+        repartitions: 0,
+        crank_travel: 0.0,
+    };
     let steps = (seconds / 0.1).round() as usize;
     for k in 1..=steps {
         let (t0, t1) = ((k - 1) as f64 * 0.1, k as f64 * 0.1);
-        solver.integrate(&mut ode, t0, t1, &mut y, &mut ws).unwrap_or_else(|e| panic!("{name} at t in [{t0}, {t1}]: {e}"));
+        solver
+            .integrate(&mut ode, t0, t1, &mut y, &mut ws)
+            .unwrap_or_else(|e| panic!("{name} at t in [{t0}, {t1}]: {e}"));
         let c = eval(model.as_ref(), &y[..n], &y[n..]);
         let m = c.phi.len();
-        let velocity: Vec<f64> = (0..m).map(|i| (0..n).map(|j| c.phi_q[i * n + j] * y[n + j]).sum::<f64>() + c.phi_t[i]).collect();
+        let velocity: Vec<f64> = (0..m)
+            .map(|i| (0..n).map(|j| c.phi_q[i * n + j] * y[n + j]).sum::<f64>() + c.phi_t[i])
+            .collect();
         out.max_residual = out.max_residual.max(amax(&c.phi));
         out.max_velocity_residual = out.max_velocity_residual.max(amax(&velocity));
-        out.drift = out.drift.max((energy(&y).total() - e0.total()).abs() / scale);
+        out.drift = out
+            .drift
+            .max((energy(&y).total() - e0.total()).abs() / scale);
     }
     out.repartitions = ode.reducer.stats().repartitions;
     out.crank_travel = (y[0] - q0[0]).abs();
@@ -326,11 +477,31 @@ fn run(name: &str, q0: &[f64], qd0: &[f64], pins: &[usize], partition: Option<&[
 fn loop_models_stay_assembled_and_conserve_energy_over_10_s() {
     type Case = (&'static str, Vec<f64>, Vec<f64>, Vec<usize>);
     let cases: [Case; 4] = [
-        ("four_bar", nominal("four_bar"), vec![12.0, 0.0, 0.0], vec![0]),
-        ("slider_crank", nominal("slider_crank"), vec![30.0, 0.0, 0.0], vec![0]),
-        ("spatial_loop", nominal("spatial_loop"), vec![30.0, 0.0, 0.0, 0.0], vec![0]),
+        (
+            "four_bar",
+            nominal("four_bar"),
+            vec![12.0, 0.0, 0.0],
+            vec![0],
+        ),
+        (
+            "slider_crank",
+            nominal("slider_crank"),
+            vec![30.0, 0.0, 0.0],
+            vec![0],
+        ),
+        (
+            "spatial_loop",
+            nominal("spatial_loop"),
+            vec![30.0, 0.0, 0.0, 0.0],
+            vec![0],
+        ),
         // a spherical swing with spin: tilted by pitch 0.6 and roll 0.4, all three rates
-        ("ball_pendulum", vec![0.0, 0.0, -0.5, 0.3, 0.6, 0.4], vec![0.0, 0.0, 0.0, 2.0, -1.0, 1.5], vec![3, 4, 5]),
+        (
+            "ball_pendulum",
+            vec![0.0, 0.0, -0.5, 0.3, 0.6, 0.4],
+            vec![0.0, 0.0, 0.0, 2.0, -1.0, 1.5],
+            vec![3, 4, 5],
+        ),
     ];
     for (name, q0, qd0, pins) in cases {
         let r = run(name, &q0, &qd0, &pins, None, 10.0);
@@ -338,9 +509,21 @@ fn loop_models_stay_assembled_and_conserve_energy_over_10_s() {
             "{name}: 10 s, max |Phi| {:.2e}, max |Phi'| {:.2e}, energy drift {:.2e}, re-partitions {}, travel of q[0] {:.1}",
             r.max_residual, r.max_velocity_residual, r.drift, r.repartitions, r.crank_travel
         );
-        assert!(r.max_residual < 1e-10, "{name}: constraint residual {:e}", r.max_residual);
-        assert!(r.max_velocity_residual < 1e-10, "{name}: velocity constraint residual {:e}", r.max_velocity_residual);
-        assert!(r.drift < 1e-8, "{name}: relative energy drift {:e}", r.drift);
+        assert!(
+            r.max_residual < 1e-10,
+            "{name}: constraint residual {:e}",
+            r.max_residual
+        );
+        assert!(
+            r.max_velocity_residual < 1e-10,
+            "{name}: velocity constraint residual {:e}",
+            r.max_velocity_residual
+        );
+        assert!(
+            r.drift < 1e-8,
+            "{name}: relative energy drift {:e}",
+            r.drift
+        );
     }
 }
 
@@ -349,14 +532,29 @@ fn four_bar_repartitions_when_the_rocker_angle_stops_being_a_valid_coordinate() 
     // psi (the rocker angle) imposed independent: at the rocker's dead points (crank and coupler
     // aligned) d psi / d theta = 0 and Phi_u over (theta, phi) becomes singular. At 25 rad/s the
     // crank turns fully, passing two dead points per revolution.
-    let r = run("four_bar", &nominal("four_bar"), &[25.0, 0.0, 0.0], &[0], Some(&[2]), 2.0);
+    let r = run(
+        "four_bar",
+        &nominal("four_bar"),
+        &[25.0, 0.0, 0.0],
+        &[0],
+        Some(&[2]),
+        2.0,
+    );
     eprintln!(
         "four_bar from psi independent: 2 s, re-partitions {}, crank travel {:.1} rad, max |Phi| {:.2e}, drift {:.2e}",
         r.repartitions, r.crank_travel, r.max_residual, r.drift
     );
-    assert!(r.crank_travel > 4.0 * PI, "crank turned only {} rad", r.crank_travel);
+    assert!(
+        r.crank_travel > 4.0 * PI,
+        "crank turned only {} rad",
+        r.crank_travel
+    );
     assert!(r.repartitions >= 1, "re-partitions: {}", r.repartitions);
-    assert!(r.max_residual < 1e-10, "constraint residual {:e}", r.max_residual);
+    assert!(
+        r.max_residual < 1e-10,
+        "constraint residual {:e}",
+        r.max_residual
+    );
     assert!(r.drift < 1e-8, "relative energy drift {:e}", r.drift);
 }
 
@@ -369,12 +567,16 @@ fn partitioning_and_augmented_agree_at_random_assembled_states() {
         let model = generated::by_name(name).unwrap();
         let n = model.info().nq();
         let params = model.info().default_parameters();
-        let at = TimeInputs { t: 0.0, driven: &[], params: &params };
+        let at = TimeInputs {
+            t: 0.0,
+            driven: &[],
+            params: &params,
+        };
         for trial in 0..6 {
             let (mut red, mut q) = if name == "ball_pendulum" {
                 let sys = ConstrainedSystem::new(model.as_ref());
                 let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-                red.pin_independent(&[3, 4, 5]);
+                red.pin_independent(&[3, 4, 5]).unwrap();
                 let mut q = nominal(name);
                 for v in &mut q[3..] {
                     *v = rng.uniform(-1.0, 1.0);
@@ -395,10 +597,20 @@ fn partitioning_and_augmented_agree_at_random_assembled_states() {
             let s_qdd = 1.0 + amax(qdd.as_slice());
             let s_lambda = 1.0 + amax(lambda.as_slice());
             for j in 0..n {
-                assert!((r.qdd[j] - qdd[j]).abs() <= 1e-9 * s_qdd, "{ctx}: qdd[{j}] reduced {} augmented {}", r.qdd[j], qdd[j]);
+                assert!(
+                    (r.qdd[j] - qdd[j]).abs() <= 1e-9 * s_qdd,
+                    "{ctx}: qdd[{j}] reduced {} augmented {}",
+                    r.qdd[j],
+                    qdd[j]
+                );
             }
             for i in 0..lambda.len() {
-                assert!((r.lambda[i] - lambda[i]).abs() <= 1e-9 * s_lambda, "{ctx}: lambda[{i}] reduced {} augmented {}", r.lambda[i], lambda[i]);
+                assert!(
+                    (r.lambda[i] - lambda[i]).abs() <= 1e-9 * s_lambda,
+                    "{ctx}: lambda[{i}] reduced {} augmented {}",
+                    r.lambda[i],
+                    lambda[i]
+                );
             }
         }
     }
@@ -407,7 +619,10 @@ fn partitioning_and_augmented_agree_at_random_assembled_states() {
 // ---- tram eval --reduced end to end ---------------------------------------------------------
 
 fn tram(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_tram")).args(args).output().expect("tram runs")
+    std::process::Command::new(env!("CARGO_BIN_EXE_tram"))
+        .args(args)
+        .output()
+        .expect("tram runs")
 }
 
 fn state_file(name: &str, text: &str) -> std::path::PathBuf {
@@ -419,41 +634,93 @@ fn state_file(name: &str, text: &str) -> std::path::PathBuf {
 }
 
 fn numbers(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap_or_else(|| panic!("not an array: {v}")).iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 #[test]
 fn tram_eval_reduced_assembles_the_four_bar_and_prints_consistent_reduced_equations() {
     let theta = 0.7;
-    let path = state_file("four_bar.json", &format!(r#"{{"q": [{theta}, -0.9, -1.9], "qd": [3.0, 0.0, 0.0]}}"#));
-    let o = tram(&["eval", "four_bar", "--state", path.to_str().unwrap(), "--reduced", "--independent", "theta"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let path = state_file(
+        "four_bar.json",
+        &format!(r#"{{"q": [{theta}, -0.9, -1.9], "qd": [3.0, 0.0, 0.0]}}"#),
+    );
+    let o = tram(&[
+        "eval",
+        "four_bar",
+        "--state",
+        path.to_str().unwrap(),
+        "--reduced",
+        "--independent",
+        "theta",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for key in ["independent", "dependent", "q", "qd", "M_reduced", "Q_reduced", "lambda", "qdd", "phi", "phi_q", "gamma"] {
+    for key in [
+        "independent",
+        "dependent",
+        "q",
+        "qd",
+        "M_reduced",
+        "Q_reduced",
+        "lambda",
+        "qdd",
+        "phi",
+        "phi_q",
+        "gamma",
+    ] {
         assert!(v.get(key).is_some(), "field `{key}` missing: {v}");
     }
     assert_eq!(v["independent"], serde_json::json!(["theta"]));
     assert_eq!(v["dependent"], serde_json::json!(["phi", "psi"]));
     let (q, qd, qdd) = (numbers(&v["q"]), numbers(&v["qd"]), numbers(&v["qdd"]));
-    assert_eq!((q[0], qd[0]), (theta, 3.0), "independent entries must be kept");
+    assert_eq!(
+        (q[0], qd[0]),
+        (theta, 3.0),
+        "independent entries must be kept"
+    );
     // the assembled rocker angle is the closed form's
     let (a, b, c, d) = (0.1f64, 0.35f64, 0.3f64, 0.4f64);
     let alpha = -theta;
     let (p, qq) = (2.0 * c * (d - a * alpha.cos()), -2.0 * a * c * alpha.sin());
     let r = b * b - a * a - c * c - d * d + 2.0 * a * d * alpha.cos();
     let psi = -(qq.atan2(p) + (r / p.hypot(qq)).acos());
-    assert!(wrap(q[2] - psi).abs() < 1e-10, "assembled psi {} closed form {psi}", q[2]);
-    assert!(amax(&numbers(&v["phi"])) < 1e-12, "phi at the assembled state: {}", v["phi"]);
+    assert!(
+        wrap(q[2] - psi).abs() < 1e-10,
+        "assembled psi {} closed form {psi}",
+        q[2]
+    );
+    assert!(
+        amax(&numbers(&v["phi"])) < 1e-12,
+        "phi at the assembled state: {}",
+        v["phi"]
+    );
     // M~ v'' = Q~ (1 x 1), and Phi_q q'' = gamma, Phi_q q' = 0 at the printed state
     let m_red = v["M_reduced"][0][0].as_f64().unwrap();
     let q_red = numbers(&v["Q_reduced"])[0];
-    assert!((m_red * qdd[0] - q_red).abs() <= 1e-12 * q_red.abs().max(1.0), "M~ {m_red} * theta'' {} != Q~ {q_red}", qdd[0]);
+    assert!(
+        (m_red * qdd[0] - q_red).abs() <= 1e-12 * q_red.abs().max(1.0),
+        "M~ {m_red} * theta'' {} != Q~ {q_red}",
+        qdd[0]
+    );
     let gamma = numbers(&v["gamma"]);
     for (i, row) in v["phi_q"].as_array().unwrap().iter().enumerate() {
         let row = numbers(row);
         let acc: f64 = row.iter().zip(&qdd).map(|(x, y)| x * y).sum();
         let vel: f64 = row.iter().zip(&qd).map(|(x, y)| x * y).sum();
-        assert!((acc - gamma[i]).abs() < 1e-10 * (1.0 + gamma[i].abs()), "row {i}: Phi_q q'' = {acc}, gamma = {}", gamma[i]);
+        assert!(
+            (acc - gamma[i]).abs() < 1e-10 * (1.0 + gamma[i].abs()),
+            "row {i}: Phi_q q'' = {acc}, gamma = {}",
+            gamma[i]
+        );
         assert!(vel.abs() < 1e-12, "row {i}: Phi_q q' = {vel}");
     }
     assert_eq!(numbers(&v["lambda"]).len(), 2);
@@ -461,23 +728,48 @@ fn tram_eval_reduced_assembles_the_four_bar_and_prints_consistent_reduced_equati
     let model = generated::by_name("four_bar").unwrap();
     let sys = ConstrainedSystem::new(model.as_ref());
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-    red.pin_independent(&[0]);
-    let x = Inputs { q: &q, qd: &qd, driven: &[], t: 0.0, params: &[] };
+    red.pin_independent(&[0]).unwrap();
+    let x = Inputs {
+        q: &q,
+        qd: &qd,
+        driven: &[],
+        t: 0.0,
+        params: &[],
+    };
     let rr = red.accelerations(&sys, &x).unwrap();
     for (j, (lib, cli)) in rr.qdd.iter().zip(&qdd).enumerate() {
-        assert!((lib - cli).abs() <= 1e-12 * (1.0 + cli.abs()), "qdd[{j}]: library {lib} tram {cli}");
+        assert!(
+            (lib - cli).abs() <= 1e-12 * (1.0 + cli.abs()),
+            "qdd[{j}]: library {lib} tram {cli}"
+        );
     }
 
     // a rocker angle the linkage cannot reach (psi = 0: |B - A| >= 0.6 > 0.35): exit 1 with the residual
     let path = state_file("four_bar_bad.json", r#"{"q": [0.0, -0.9, 0.0]}"#);
-    let o = tram(&["eval", "four_bar", "--state", path.to_str().unwrap(), "--reduced", "--independent", "psi"]);
+    let o = tram(&[
+        "eval",
+        "four_bar",
+        "--state",
+        path.to_str().unwrap(),
+        "--reduced",
+        "--independent",
+        "psi",
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("cannot assemble") && err.contains("max |Phi|"), "{err}");
+    assert!(
+        err.contains("cannot assemble") && err.contains("max |Phi|"),
+        "{err}"
+    );
 
     // a model without constraints: every coordinate independent, M~ = M
     let o = tram(&["eval", "double_pendulum", "--reduced"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["independent"], serde_json::json!(["q1", "q2"]));
     assert_eq!(v["dependent"], serde_json::json!([]));
@@ -490,9 +782,22 @@ fn tram_models_lists_constraint_counts_and_dof_of_the_loop_models() {
     let o = tram(&["models"]);
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    for (name, nq, m, dof) in [("four_bar", 3, 2, 1), ("slider_crank", 3, 2, 1), ("spatial_loop", 4, 3, 1), ("ball_pendulum", 6, 3, 3)] {
-        let line = out.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap_or_else(|| panic!("{name} not listed: {out}"));
-        let f: Vec<usize> = line.split_whitespace().skip(1).take(3).map(|x| x.parse().unwrap()).collect();
+    for (name, nq, m, dof) in [
+        ("four_bar", 3, 2, 1),
+        ("slider_crank", 3, 2, 1),
+        ("spatial_loop", 4, 3, 1),
+        ("ball_pendulum", 6, 3, 3),
+    ] {
+        let line = out
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("{name} not listed: {out}"));
+        let f: Vec<usize> = line
+            .split_whitespace()
+            .skip(1)
+            .take(3)
+            .map(|x| x.parse().unwrap())
+            .collect();
         assert_eq!(f, vec![nq, m, dof], "{line}");
     }
 }

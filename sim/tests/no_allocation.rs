@@ -69,11 +69,11 @@ fn the_integration_step_allocates_nothing() {
     let model = generated::by_name("four_bar").unwrap();
     let sys = ConstrainedSystem::new(model.as_ref());
     let mut reducer = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-    reducer.pin_independent(&[0]);
+    reducer.pin_independent(&[0]).unwrap();
     let mut ode = ReducedOde::new(sys, reducer);
     let mut y = vec![0.0, -0.947, -1.895, 25.0, 0.0, 0.0];
     ode.assemble(0.0, &mut y).unwrap();
-    ode.reducer.pin_independent(&[]);
+    ode.reducer.pin_independent(&[]).unwrap();
     ode.reducer.set_partition(&[2]).unwrap();
     assert_eq!(
         allocations_while_integrating(&mut ode, &mut y, 0.0, 2.0),

@@ -248,7 +248,8 @@ fn reduce(
     let sys = ConstrainedSystem::new(model);
     let mut red = Reducer::new(&sys, ReducerOptions::default())
         .map_err(|e| CliError::failure(format!("model `{}`: {e}", info.name)))?;
-    red.pin_independent(&pins);
+    red.pin_independent(&pins)
+        .map_err(|e| CliError::input(e.to_string()))?;
     let given_residual = max_residual(model, state, &state.q);
     let (mut q, mut qd) = (state.q.clone(), state.qd.clone());
     let at = TimeInputs {

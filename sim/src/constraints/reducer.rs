@@ -49,6 +49,26 @@ pub struct ReducerOptions {
     pub singular_condition: f64,
 }
 
+impl ReducerOptions {
+    /// Every bound must be a positive number (and the growth factor above 1).
+    pub fn check(&self) -> Result<(), ConstraintError> {
+        let o = self;
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if positive(o.position_tol)
+            && o.max_iterations > 0
+            && o.repartition_growth > 1.0
+            && positive(o.repartition_condition)
+            && positive(o.singular_condition)
+        {
+            Ok(())
+        } else {
+            Err(ConstraintError::InvalidInput {
+                what: format!("reducer options out of range: {o:?}"),
+            })
+        }
+    }
+}
+
 impl Default for ReducerOptions {
     fn default() -> Self {
         ReducerOptions {
@@ -126,6 +146,7 @@ pub struct Reducer {
 impl Reducer {
     pub fn new(sys: &ConstrainedSystem, options: ReducerOptions) -> Result<Self, ConstraintError> {
         sys.check()?;
+        options.check()?;
         let n = sys.nq();
         let m = sys.constraint_count();
         if m >= n {
@@ -201,12 +222,21 @@ impl Reducer {
 
     /// Keep these coordinates independent in every future choice (e.g. a driven crank angle).
     /// Forces a new choice at the next call.
-    pub fn pin_independent(&mut self, coords: &[usize]) {
+    pub fn pin_independent(&mut self, coords: &[usize]) -> Result<(), ConstraintError> {
+        if let Some(&c) = coords.iter().find(|&&c| c >= self.n) {
+            return Err(ConstraintError::InvalidInput {
+                what: format!(
+                    "pinned coordinate {c} out of range: the model has {}",
+                    self.n
+                ),
+            });
+        }
         self.pinned.iter_mut().for_each(|p| *p = false);
         for &c in coords {
             self.pinned[c] = true;
         }
         self.measured = None;
+        Ok(())
     }
 
     /// Impose a partition (independent coordinates, k of them). It is kept while its Phi_u stays

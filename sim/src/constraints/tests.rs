@@ -121,7 +121,7 @@ fn four_bar_assembly_matches_closed_form_over_a_revolution() {
     let fb = FourBar::standard(9.81);
     let sys = ConstrainedSystem::new(&fb);
     let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
-    red.pin_independent(&[2]); // drive the crank angle
+    red.pin_independent(&[2]).unwrap(); // drive the crank angle
     let mut q = fb.configuration(0.0).to_vec();
     let mut worst: f64 = 0.0;
     for k in 0..=72 {
@@ -235,9 +235,9 @@ fn four_bar_state(
     let q = fb.configuration(theta1).to_vec();
     let mut qd = vec![0.0; 9];
     qd[2] = omega;
-    red.pin_independent(&[2]);
+    red.pin_independent(&[2]).unwrap();
     red.assemble_velocities(&sys, &q, &mut qd, &AT0).unwrap();
-    red.pin_independent(&[]);
+    red.pin_independent(&[]).unwrap();
     (q, qd)
 }
 
