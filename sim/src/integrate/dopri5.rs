@@ -174,8 +174,10 @@ impl Integrator for Dopri5 {
         } else if self.rtol.is_nan() || self.atol.is_nan() || self.rtol < 0.0 || self.atol < 0.0 {
             Some("tolerances must be non-negative numbers")
         } else if self.h_init.is_some_and(|h| !positive(h))
-            || !(self.h_min >= 0.0)
-            || !(self.h_max > 0.0)
+            || self.h_min.is_nan()
+            || self.h_min < 0.0
+            || self.h_max.is_nan()
+            || self.h_max <= 0.0
         {
             Some("steps must be positive (h_init finite, h_min >= 0, h_max > 0)")
         } else {
