@@ -53,12 +53,10 @@ fn allocations_while_integrating<S: OdeSystem>(
     let mut ws = solver.workspace(y.len());
     solver
         .integrate(ode, t0, t0 + 1e-3, y, &mut ws)
-        .ok()
         .expect("warm-up step");
     let before = allocations();
     solver
         .integrate(ode, t0 + 1e-3, t1, y, &mut ws)
-        .ok()
         .expect("integrates");
     allocations() - before
 }
