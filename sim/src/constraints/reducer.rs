@@ -127,7 +127,10 @@ pub struct Reducer {
     measured: Option<bool>,
     pinned: Vec<bool>,
     chooser: Chooser,
+    /// LU factors of Phi_u, and what they were made from: (Phi_q generation, partition count).
     lu: DMatrix<f64>,
+    lu_key: Option<(u64, usize)>,
+    lu_condition: f64,
     piv: Vec<usize>,
     cond_x: Vec<f64>,
     cond_y: Vec<f64>,
@@ -171,6 +174,8 @@ impl Reducer {
                 choices: 0,
             },
             measured: None,
+            lu_key: None,
+            lu_condition: f64::INFINITY,
             pinned: vec![false; n],
             chooser: Chooser::new(m, n),
             lu: DMatrix::zeros(m, m),
@@ -278,6 +283,17 @@ impl Reducer {
     /// that shrinks against Phi_v (a 1 x 1 Phi_u always has condition 1), while what matters is
     /// the size of `Phi_u^-1 Phi_v` and of the Newton steps. kappa >= cond_1(Phi_u).
     fn factor_phi_u(&mut self) -> f64 {
+        // the factors of Phi_u hold while Phi_q (positions only) and the partition do not change
+        let key = (self.stack.positions_generation, self.partition.choices);
+        if self.lu_key == Some(key) {
+            return self.lu_condition;
+        }
+        self.lu_key = Some(key);
+        self.lu_condition = self.factor_phi_u_now();
+        self.lu_condition
+    }
+
+    fn factor_phi_u_now(&mut self) -> f64 {
         for (c, &j) in self.partition.dependent.iter().enumerate() {
             for i in 0..self.m {
                 self.lu[(i, c)] = self.stack.phi_q[(i, j)];
@@ -296,6 +312,7 @@ impl Reducer {
     /// Choose a new partition from the evaluated Phi_q and leave Phi_u factored.
     fn choose(&mut self, t: f64) -> Result<f64, ConstraintError> {
         let rank_tol = 1.0 / self.options.singular_condition;
+        self.lu_key = None; // the chooser rewrites the partition before its count changes
         if let Err(def) = self.chooser.choose(
             &self.stack.phi_q,
             &self.pinned,

@@ -42,6 +42,54 @@ impl<'a> ConstrainedSystem<'a> {
     }
 }
 
+/// The inputs of the last evaluation, in buffers sized once: the equations are pure functions
+/// of their inputs, so an evaluation at the same inputs is skipped, and a change that leaves
+/// the positions alone (q, t, driven values, parameters) leaves Phi_q and its factors valid.
+#[derive(Debug, Default)]
+struct LastInputs {
+    valid: bool,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    t: f64,
+    driven: Vec<[f64; 3]>,
+    params: Vec<f64>,
+}
+
+impl LastInputs {
+    fn with_capacity(n: usize, nd: usize, np: usize) -> Self {
+        let (q, qd) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        LastInputs {
+            valid: false,
+            q,
+            qd,
+            t: 0.0,
+            driven: Vec::with_capacity(nd),
+            params: Vec::with_capacity(np),
+        }
+    }
+    fn same_positions(&self, x: &Inputs) -> bool {
+        let driven_values = self.driven.len() == x.driven.len()
+            && self.driven.iter().zip(x.driven).all(|(a, b)| a[0] == b[0]);
+        self.valid && self.q == x.q && self.t == x.t && driven_values && self.params == x.params
+    }
+    fn same(&self, x: &Inputs) -> bool {
+        self.same_positions(x) && self.qd == x.qd && self.driven == x.driven
+    }
+    fn store(&mut self, x: &Inputs) {
+        let refill = |v: &mut Vec<f64>, s: &[f64]| {
+            v.clear();
+            v.extend_from_slice(s);
+        };
+        refill(&mut self.q, x.q);
+        refill(&mut self.qd, x.qd);
+        refill(&mut self.params, x.params);
+        self.driven.clear();
+        self.driven.extend_from_slice(x.driven);
+        self.t = x.t;
+        self.valid = true;
+    }
+}
+
 /// Evaluated constraints `Phi, Phi_q, Phi_t, gamma` of a [`ConstrainedSystem`] (all rows).
 pub struct ConstraintStack {
     pub n: usize,
@@ -57,6 +105,10 @@ pub struct ConstraintStack {
     pub phi_q: DMatrix<f64>,
     pub phi_t: DVector<f64>,
     pub gamma: DVector<f64>,
+    last: LastInputs,
+    /// Changes whenever Phi_q may have changed (new positions, or a failed evaluation): what a
+    /// factorisation of Phi_q's columns is keyed on.
+    pub positions_generation: u64,
 }
 
 impl ConstraintStack {
@@ -85,11 +137,34 @@ impl ConstraintStack {
             phi_q: DMatrix::zeros(m, n),
             phi_t: DVector::zeros(m),
             gamma: DVector::zeros(m),
+            last: LastInputs::with_capacity(
+                n,
+                sys.model.info().driven.len(),
+                sys.model.info().parameters.len(),
+            ),
+            positions_generation: 0,
         }
     }
 
-    /// Evaluate every row at `x`. Allocates nothing.
+    /// Evaluate every row at `x` (nothing to do if `x` is the last evaluation's inputs).
+    /// Allocates nothing.
     pub fn evaluate(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
+        if self.last.same(x) {
+            return Ok(());
+        }
+        if !self.last.same_positions(x) {
+            self.positions_generation += 1;
+        }
+        self.last.valid = false;
+        let result = self.compute(sys, x);
+        match result {
+            Ok(()) => self.last.store(x),
+            Err(_) => self.positions_generation += 1,
+        }
+        result
+    }
+
+    fn compute(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
         let (n, mm) = (self.n, self.m_model);
         if sys.constraint_count() != self.m || sys.nq() != n {
             return Err(ConstraintError::InvalidInput {
