@@ -41,12 +41,31 @@ impl<'a> Frame<'a> {
             drive: None,
         }
     }
-    fn load(&mut self, t: f64, y: &[f64]) {
+    /// Loads `y = [q; q']` at `t` and runs `f` on q, q' and the time inputs.
+    fn with<R>(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        f: impl FnOnce(&mut [f64], &mut [f64], &TimeInputs) -> R,
+    ) -> R {
         self.q.copy_from_slice(&y[..self.n]);
         self.qd.copy_from_slice(&y[self.n..]);
         if let Some(d) = self.drive {
             d(t, &mut self.driven);
         }
+        let Frame {
+            q,
+            qd,
+            driven,
+            params,
+            ..
+        } = self;
+        f(q, qd, &TimeInputs { t, driven, params })
+    }
+    /// Writes q and q' back into `y`.
+    fn store(&self, y: &mut [f64]) {
+        y[..self.n].copy_from_slice(&self.q);
+        y[self.n..].copy_from_slice(&self.qd);
     }
 }
 
@@ -76,16 +95,10 @@ impl<'a> ReducedOde<'a> {
 
     /// Assemble `y` in place at `t` (positions and rates): call before the first step.
     pub fn assemble(&mut self, t: f64, y: &mut [f64]) -> Result<(), ConstraintError> {
-        let f = &mut self.frame;
-        f.load(t, y);
-        let at = TimeInputs {
-            t,
-            driven: &f.driven,
-            params: &f.params,
-        };
-        self.reducer.assemble(&self.sys, &mut f.q, &mut f.qd, &at)?;
-        y[..f.n].copy_from_slice(&f.q);
-        y[f.n..].copy_from_slice(&f.qd);
+        let (sys, reducer) = (&self.sys, &mut self.reducer);
+        self.frame
+            .with(t, y, |q, qd, at| reducer.assemble(sys, q, qd, at))?;
+        self.frame.store(y);
         Ok(())
     }
 }
@@ -96,18 +109,14 @@ impl OdeSystem for ReducedOde<'_> {
         2 * self.frame.n
     }
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), ConstraintError> {
-        let f = &mut self.frame;
-        f.load(t, y);
-        let at = TimeInputs {
-            t,
-            driven: &f.driven,
-            params: &f.params,
-        };
-        self.reducer.assemble(&self.sys, &mut f.q, &mut f.qd, &at)?;
-        let out = self.reducer.accelerations(&self.sys, &at.at(&f.q, &f.qd))?;
-        dydt[..f.n].copy_from_slice(&f.qd);
-        dydt[f.n..].copy_from_slice(out.qdd.as_slice());
-        Ok(())
+        let (sys, reducer, n) = (&self.sys, &mut self.reducer, self.frame.n);
+        self.frame.with(t, y, |q, qd, at| {
+            reducer.assemble(sys, q, qd, at)?;
+            let out = reducer.accelerations(sys, &at.at(q, qd))?;
+            dydt[..n].copy_from_slice(qd);
+            dydt[n..].copy_from_slice(out.qdd.as_slice());
+            Ok(())
+        })
     }
     fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, ConstraintError> {
         let choices = self.reducer.partition().choices;
@@ -145,17 +154,10 @@ impl<'a> AugmentedOde<'a> {
     }
     /// Project `y` onto the constraint manifold at `t`.
     pub fn project_state(&mut self, t: f64, y: &mut [f64]) -> Result<(), ConstraintError> {
-        let f = &mut self.frame;
-        f.load(t, y);
-        let at = TimeInputs {
-            t,
-            driven: &f.driven,
-            params: &f.params,
-        };
-        self.augmented
-            .project(&self.sys, &mut f.q, &mut f.qd, &at)?;
-        y[..f.n].copy_from_slice(&f.q);
-        y[f.n..].copy_from_slice(&f.qd);
+        let (sys, augmented) = (&self.sys, &mut self.augmented);
+        self.frame
+            .with(t, y, |q, qd, at| augmented.project(sys, q, qd, at))?;
+        self.frame.store(y);
         Ok(())
     }
 }
@@ -166,19 +168,13 @@ impl OdeSystem for AugmentedOde<'_> {
         2 * self.frame.n
     }
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), ConstraintError> {
-        let f = &mut self.frame;
-        f.load(t, y);
-        let at = TimeInputs {
-            t,
-            driven: &f.driven,
-            params: &f.params,
-        };
-        let (qdd, _) = self
-            .augmented
-            .accelerations(&self.sys, &at.at(&f.q, &f.qd))?;
-        dydt[..f.n].copy_from_slice(&y[f.n..]);
-        dydt[f.n..].copy_from_slice(qdd.as_slice());
-        Ok(())
+        let (sys, augmented, n) = (&self.sys, &mut self.augmented, self.frame.n);
+        self.frame.with(t, y, |q, qd, at| {
+            let (qdd, _) = augmented.accelerations(sys, &at.at(q, qd))?;
+            dydt[..n].copy_from_slice(qd);
+            dydt[n..].copy_from_slice(qdd.as_slice());
+            Ok(())
+        })
     }
     fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, ConstraintError> {
         if self.project {
