@@ -270,8 +270,7 @@ impl<'de> Visitor<'de> for ParamVisitor {
 impl<'de> Deserialize<'de> for Param {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Param, D::Error> {
         // A bare scalar arrives through `Spanned<Scalar>` so that its span is kept.
-        let any = d.deserialize_any(ParamOrScalar)?;
-        Ok(any)
+        d.deserialize_any(ParamOrScalar)
     }
 }
 

@@ -126,7 +126,7 @@ impl Augmented {
     }
 
     /// Rank check of the evaluated Phi_q (cold path builds the error).
-    fn check_rank(&mut self, t: f64) -> Result<f64, ConstraintError> {
+    fn check_rank(&mut self, t: f64) -> Result<(), ConstraintError> {
         let tol = 1.0 / self.options.singular_condition;
         self.chooser
             .choose(

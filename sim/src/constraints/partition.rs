@@ -46,8 +46,7 @@ impl Chooser {
 
     /// Choose m dependent columns of `phi_q` (m x n) by full pivoting; columns with
     /// `excluded[j]` stay independent. Writes `dependent` and `independent` (ascending).
-    /// `rank_tol` is the smallest accepted pivot relative to the first one. Returns the ratio of
-    /// the first to the last pivot (a cheap condition indicator).
+    /// `rank_tol` is the smallest accepted pivot relative to the first one.
     pub fn choose(
         &mut self,
         phi_q: &DMatrix<f64>,
@@ -55,7 +54,7 @@ impl Chooser {
         rank_tol: f64,
         dependent: &mut [usize],
         independent: &mut [usize],
-    ) -> Result<f64, RankDeficiency> {
+    ) -> Result<(), RankDeficiency> {
         let (m, n) = phi_q.shape();
         self.work.copy_from(phi_q);
         self.ops.fill(0.0);
@@ -65,7 +64,6 @@ impl Chooser {
         }
         self.chosen.iter_mut().for_each(|c| *c = false);
         let mut first_pivot = 0.0;
-        let mut last_pivot = 1.0;
         for k in 0..m {
             let (mut pi, mut pj, mut best) = (k, usize::MAX, 0.0);
             for j in 0..n {
@@ -93,7 +91,6 @@ impl Chooser {
                 self.row_of.swap(k, pi);
             }
             self.chosen[pj] = true;
-            last_pivot = best;
             let p = self.work[(k, pj)];
             for i in k + 1..m {
                 let l = self.work[(i, pj)] / p;
@@ -119,11 +116,7 @@ impl Chooser {
                 b += 1;
             }
         }
-        Ok(if m == 0 {
-            1.0
-        } else {
-            first_pivot / last_pivot
-        })
+        Ok(())
     }
 
     /// Rows k.. of the eliminated matrix are (numerically) zero: row r of the operation record
@@ -142,8 +135,7 @@ impl Chooser {
         }
         let coeffs = self.ops.row(best_row);
         let cmax = coeffs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let mut equations: Vec<usize> = (0..m).filter(|&j| coeffs[j].abs() > 1e-8 * cmax).collect();
-        equations.sort_unstable();
+        let equations: Vec<usize> = (0..m).filter(|&j| coeffs[j].abs() > 1e-8 * cmax).collect();
         let condition = if remaining > 0.0 {
             first_pivot / remaining
         } else {
