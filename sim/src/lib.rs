@@ -4,4 +4,5 @@ pub mod cli;
 pub mod constraints;
 pub mod contact;
 pub mod integrate;
+pub mod loads;
 pub mod track;
