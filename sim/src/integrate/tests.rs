@@ -186,65 +186,52 @@ fn dopri5_fixed_step_global_order_is_five() {
 /// Options that cannot work are input errors at once, not a failure deep in the run.
 #[test]
 fn invalid_options_are_input_errors() {
+    fn refused<I: Integrator>(solver: &I, t1: f64, ws: &mut I::Workspace) -> bool {
+        let r = solver.integrate(&mut Oscillator, 0.0, t1, &mut [1.0, 0.0], ws);
+        matches!(r, Err(IntegrateError::InvalidInput { .. }))
+    }
+    let d = Dopri5::default();
     let bad = [
-        Dopri5 {
-            h_init: Some(0.0),
-            ..Dopri5::default()
-        },
-        Dopri5 {
-            h_init: Some(f64::NAN),
-            ..Dopri5::default()
-        },
-        Dopri5 {
-            h_max: 0.0,
-            ..Dopri5::default()
-        },
-        Dopri5 {
-            rtol: f64::NAN,
-            ..Dopri5::default()
-        },
+        (
+            Dopri5 {
+                h_init: Some(0.0),
+                ..d
+            },
+            1.0,
+        ),
+        (
+            Dopri5 {
+                h_init: Some(f64::NAN),
+                ..d
+            },
+            1.0,
+        ),
+        (Dopri5 { h_max: 0.0, ..d }, 1.0),
+        (
+            Dopri5 {
+                rtol: f64::NAN,
+                ..d
+            },
+            1.0,
+        ),
+        (d, f64::INFINITY),
     ];
-    for solver in bad {
-        let mut ws = solver.workspace(2);
-        let r = solver.integrate(&mut Oscillator, 0.0, 1.0, &mut [1.0, 0.0], &mut ws);
+    for (solver, t1) in bad {
         assert!(
-            matches!(r, Err(IntegrateError::InvalidInput { .. })),
-            "{solver:?}: {r:?}"
+            refused(&solver, t1, &mut solver.workspace(2)),
+            "{solver:?} to t1 = {t1}"
         );
     }
-    let solver = Dopri5::default();
-    let mut ws = solver.workspace(2);
-    let r = solver.integrate(
-        &mut Oscillator,
-        0.0,
-        f64::INFINITY,
-        &mut [1.0, 0.0],
-        &mut ws,
-    );
-    assert!(
-        matches!(r, Err(IntegrateError::InvalidInput { .. })),
-        "infinite end time: {r:?}"
-    );
-    for h in [f64::NAN, 0.0, -1.0] {
+    for (h, t1) in [
+        (f64::NAN, 1.0),
+        (0.0, 1.0),
+        (-1.0, 1.0),
+        (0.1, f64::INFINITY),
+    ] {
         let rk = Rk4 { h };
-        let mut ws = rk.workspace(2);
-        let r = rk.integrate(&mut Oscillator, 0.0, 1.0, &mut [1.0, 0.0], &mut ws);
         assert!(
-            matches!(r, Err(IntegrateError::InvalidInput { .. })),
-            "rk4 h = {h}: {r:?}"
+            refused(&rk, t1, &mut rk.workspace(2)),
+            "rk4 h = {h} to t1 = {t1}"
         );
     }
-    let rk = Rk4 { h: 0.1 };
-    let mut ws = rk.workspace(2);
-    let r = rk.integrate(
-        &mut Oscillator,
-        0.0,
-        f64::INFINITY,
-        &mut [1.0, 0.0],
-        &mut ws,
-    );
-    assert!(
-        matches!(r, Err(IntegrateError::InvalidInput { .. })),
-        "rk4 infinite span: {r:?}"
-    );
 }
