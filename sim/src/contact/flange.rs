@@ -292,37 +292,40 @@ mod tests {
     use super::*;
     use crate::contact::kinematics::tests::wheel_on_rail;
 
-    fn lateral_shift(wheel: &mut WheelState, track: &Track, s: f64, shift: f64) {
-        wheel.position += shift * track.frame(s).lateral;
+    /// Arc length of the test wheels: on the study track's initial straight.
+    const S: f64 = 3.0;
+
+    /// The right (outer) 0.32 m wheel rolling at 7 m/s at `S`, yawed by `yaw` and moved by
+    /// `shift` along the track's lateral direction (negative: towards its rail).
+    fn right_wheel(track: &Track, yaw: f64, shift: f64) -> WheelState {
+        let mut w = wheel_on_rail(
+            track,
+            Side::Right,
+            S,
+            0.32,
+            yaw,
+            7.0,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
+        w.position += shift * track.frame(S).lateral;
+        w
+    }
+
+    /// One face of a right wheel's flange, with the default flange and groove parameters.
+    fn face_contact(track: &Track, w: &WheelState, face: FlangeFace) -> FlangeContact {
+        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
+        flange_contact(w, 0.32, track, Side::Right, face, &flange, &groove)
     }
 
     #[test]
     fn zero_force_inside_clearance_and_continuous_at_edge() {
         let track = Track::study();
-        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
-        let s = 3.0;
+        let flange = FlangeParameters::default();
         // Right wheel moving right (outwards, -y) by less than, exactly and beyond the play.
         for (shift, expect_contact) in [(0.0, false), (-0.0034, false), (-0.0036, true)] {
-            let mut w = wheel_on_rail(
-                &track,
-                Side::Right,
-                s,
-                0.32,
-                0.0,
-                7.0,
-                Vector3::zeros(),
-                Vector3::zeros(),
-            );
-            lateral_shift(&mut w, &track, s, shift);
-            let f = flange_contact(
-                &w,
-                0.32,
-                &track,
-                Side::Right,
-                FlangeFace::Gauge,
-                &flange,
-                &groove,
-            );
+            let w = right_wheel(&track, 0.0, shift);
+            let f = face_contact(&track, &w, FlangeFace::Gauge);
             assert!(
                 (f.gap - (FLANGE_CLEARANCE + shift)).abs() < 1e-9,
                 "gap {}",
@@ -364,27 +367,9 @@ mod tests {
     #[test]
     fn lead_follows_angle_of_attack() {
         let track = Track::study();
-        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
         for psi in [-0.02_f64, -0.005, 0.0, 0.01] {
-            let w = wheel_on_rail(
-                &track,
-                Side::Right,
-                3.0,
-                0.32,
-                psi,
-                7.0,
-                Vector3::zeros(),
-                Vector3::zeros(),
-            );
-            let f = flange_contact(
-                &w,
-                0.32,
-                &track,
-                Side::Right,
-                FlangeFace::Gauge,
-                &flange,
-                &groove,
-            );
+            let w = right_wheel(&track, psi, 0.0);
+            let f = face_contact(&track, &w, FlangeFace::Gauge);
             // Right wheel, flange towards +y: yawing nose-right (psi < 0) brings the flange's
             // front to the rail: the point leads by (r0 + h) tan(delta) tan(-psi).
             let expected = (0.32 + FLANGE_CONTACT_DEPTH) * FLANGE_ANGLE.tan() * (-psi).tan();
@@ -401,28 +386,9 @@ mod tests {
     #[test]
     fn friction_opposes_sliding() {
         let track = Track::study();
-        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
-        let s = 3.0;
-        let mut w = wheel_on_rail(
-            &track,
-            Side::Right,
-            s,
-            0.32,
-            -0.01,
-            7.0,
-            Vector3::zeros(),
-            Vector3::zeros(),
-        );
-        lateral_shift(&mut w, &track, s, -0.004);
-        let f = flange_contact(
-            &w,
-            0.32,
-            &track,
-            Side::Right,
-            FlangeFace::Gauge,
-            &flange,
-            &groove,
-        );
+        let flange = FlangeParameters::default();
+        let w = right_wheel(&track, -0.01, -0.004);
+        let f = face_contact(&track, &w, FlangeFace::Gauge);
         assert!(f.normal_force > 0.0);
         let friction = f.force - f.normal_force * f.normal;
         // Below the rail top the flange point moves backwards (rolling about the tread contact).
@@ -443,29 +409,9 @@ mod tests {
     #[test]
     fn groove_contact_on_inward_motion() {
         let track = Track::study();
-        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
-        let s = 3.0;
         for (shift, expect) in [(0.0079, false), (0.0081, true)] {
-            let mut w = wheel_on_rail(
-                &track,
-                Side::Right,
-                s,
-                0.32,
-                0.0,
-                7.0,
-                Vector3::zeros(),
-                Vector3::zeros(),
-            );
-            lateral_shift(&mut w, &track, s, shift);
-            let g = flange_contact(
-                &w,
-                0.32,
-                &track,
-                Side::Right,
-                FlangeFace::Groove,
-                &flange,
-                &groove,
-            );
+            let w = right_wheel(&track, 0.0, shift);
+            let g = face_contact(&track, &w, FlangeFace::Groove);
             assert!(
                 (g.gap - (GROOVE_CLEARANCE - shift)).abs() < 1e-9,
                 "gap {}",
@@ -487,45 +433,16 @@ mod tests {
     #[test]
     fn gap_rate_is_the_derivative_of_the_gap_for_a_yawed_rolling_wheel() {
         let track = Track::study();
-        let (flange, groove) = (FlangeParameters::default(), GrooveParameters::default());
-        let s = 3.0;
         for yaw in [0.017, -0.017, 0.005] {
-            let mut w = wheel_on_rail(
-                &track,
-                Side::Right,
-                s,
-                0.32,
-                yaw,
-                7.0,
-                Vector3::zeros(),
-                Vector3::zeros(),
-            );
-            lateral_shift(&mut w, &track, s, -0.0045);
+            let w = right_wheel(&track, yaw, -0.0045);
             let gap_at = |dt: f64| {
                 let moved = WheelState {
                     position: w.position + dt * w.velocity,
                     ..w
                 };
-                flange_contact(
-                    &moved,
-                    0.32,
-                    &track,
-                    Side::Right,
-                    FlangeFace::Gauge,
-                    &flange,
-                    &groove,
-                )
-                .gap
+                face_contact(&track, &moved, FlangeFace::Gauge).gap
             };
-            let now = flange_contact(
-                &w,
-                0.32,
-                &track,
-                Side::Right,
-                FlangeFace::Gauge,
-                &flange,
-                &groove,
-            );
+            let now = face_contact(&track, &w, FlangeFace::Gauge);
             let dt = 1e-5;
             let fd = (gap_at(dt) - gap_at(-dt)) / (2.0 * dt);
             assert!(
