@@ -177,16 +177,15 @@ fn minor_over_major(cos_theta: f64) -> f64 {
         let inv = 1.0 / (r * r);
         ((inv + 1.0) * e - 2.0 * k) / ((inv - 1.0) * e)
     };
-    let (mut lo, mut hi) = (1e-9_f64.ln(), (1.0 - 1e-12_f64).ln());
-    for _ in 0..200 {
+    // Bracket from ratio 1e-9 to 1 (log 0, the circle, where cos(theta) = 0); 60 halvings of its
+    // width of 20.7 leave 2e-17, below the resolution of a double near log 1.
+    let (mut lo, mut hi) = (1e-9_f64.ln(), 0.0);
+    for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         if cos_of(mid.exp()) > cos_theta {
             lo = mid;
         } else {
             hi = mid;
-        }
-        if hi - lo < 1e-15 {
-            break;
         }
     }
     (0.5 * (lo + hi)).exp()
@@ -246,10 +245,8 @@ pub fn hertz_mn_tabulated(theta_deg: f64) -> Result<(f64, f64), ContactError> {
         )));
     }
     let count = t.theta_deg.len();
-    let upper = t
-        .theta_deg
-        .partition_point(|&x| x < theta_deg)
-        .clamp(1, count - 1);
+    // The four nodes around theta: two below and two above where the table allows.
+    let upper = t.theta_deg.partition_point(|&x| x < theta_deg);
     let start = upper.saturating_sub(2).min(count - 4);
     let mut m = 0.0;
     let mut n = 0.0;
