@@ -177,16 +177,15 @@ fn minor_over_major(cos_theta: f64) -> f64 {
         let inv = 1.0 / (r * r);
         ((inv + 1.0) * e - 2.0 * k) / ((inv - 1.0) * e)
     };
-    let (mut lo, mut hi) = (1e-9_f64.ln(), (1.0 - 1e-12_f64).ln());
-    for _ in 0..200 {
+    // Bracket from ratio 1e-9 to 1 (log 0, the circle, where cos(theta) = 0); 60 halvings of its
+    // width of 20.7 leave 2e-17, below the resolution of a double near log 1.
+    let (mut lo, mut hi) = (1e-9_f64.ln(), 0.0);
+    for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         if cos_of(mid.exp()) > cos_theta {
             lo = mid;
         } else {
             hi = mid;
-        }
-        if hi - lo < 1e-15 {
-            break;
         }
     }
     (0.5 * (lo + hi)).exp()
@@ -246,10 +245,8 @@ pub fn hertz_mn_tabulated(theta_deg: f64) -> Result<(f64, f64), ContactError> {
         )));
     }
     let count = t.theta_deg.len();
-    let upper = t
-        .theta_deg
-        .partition_point(|&x| x < theta_deg)
-        .clamp(1, count - 1);
+    // The four nodes around theta: two below and two above where the table allows.
+    let upper = t.theta_deg.partition_point(|&x| x < theta_deg);
     let start = upper.saturating_sub(2).min(count - 4);
     let mut m = 0.0;
     let mut n = 0.0;
@@ -409,6 +406,36 @@ mod tests {
             lateral: 2.5,
         };
         assert!(contact_ellipse(1e4, flat, &material, HertzMethod::Exact).is_err());
+        // Zero load and zero lateral curvature are outside Hertz's range too.
+        assert!(contact_ellipse(0.0, curvature, &material, HertzMethod::Exact).is_err());
+        let line = RelativeCurvature {
+            along_rolling: 2.5,
+            lateral: 0.0,
+        };
+        assert!(contact_ellipse(1e4, line, &material, HertzMethod::Exact).is_err());
         assert!(hertz_mn_tabulated(0.1).is_err());
+    }
+
+    /// The Hertz table needs at least four rows with increasing theta.
+    #[test]
+    fn bad_hertz_tables_are_refused() {
+        assert!(parse_hertz_table("0.5,1,1\n1,2,2\n2,3,3\n4,4,4\n").is_ok());
+        assert!(parse_hertz_table("0.5,1,1\n1,2,2\n2,3,3\n").is_err());
+        assert!(parse_hertz_table("0.5,1,1\n1,2,2\n1,3,3\n4,4,4\n").is_err());
+        assert!(parse_hertz_table("0.5,1,1\n1,2,x\n2,3,3\n4,4,4\n").is_err());
+    }
+
+    /// The relative curvatures are half the sums of both bodies' (Hertz's A and B), and the peak
+    /// pressure of the 30 kN tram patch (4.2758 x 3.1267 mm, hertz_worked_examples.csv) is
+    /// 3 N / (2 pi a b) = 1.071418 GPa, by hand.
+    #[test]
+    fn curvature_sums_and_peak_pressure_by_hand() {
+        let k = RelativeCurvature::from_curvatures(1.0, 2.0, 4.0, 8.0);
+        assert_eq!((k.along_rolling, k.lateral), (2.5, 5.0));
+        let patch = ContactEllipse {
+            a: 4.2758e-3,
+            b: 3.1267e-3,
+        };
+        assert!((patch.peak_pressure(30e3) / 1.071_418_3e9 - 1.0).abs() < 1e-6);
     }
 }

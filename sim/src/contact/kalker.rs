@@ -126,8 +126,9 @@ pub fn kalker_coefficients(a_over_b: f64, nu: f64) -> Result<KalkerCoefficients,
     } else {
         (&table.a_ge_b, 1.0 / a_over_b)
     };
-    // Linear in g between the rows g_i = (i + 1)/10.
-    let position = (g * 10.0 - 1.0).clamp(0.0, (G_ROWS - 1) as f64);
+    // Linear in g between the rows g_i = (i + 1)/10 (g <= 1 on both branches; the slack of the
+    // range check can put it a hair below the first row).
+    let position = (g * 10.0 - 1.0).max(0.0);
     let lower = (position.floor() as usize).min(G_ROWS - 2);
     let fraction = position - lower as f64;
     // Quadratic Lagrange weights in nu for the three columns.
@@ -239,5 +240,36 @@ mod tests {
     #[test]
     fn embedded_table_parses() {
         assert!(parse_kalker_table(include_str!("data/kalker_coefficients.csv")).is_ok());
+    }
+
+    /// A table with a row off the 0.1 grid, a value not positive, or a branch missing a row is
+    /// refused.
+    #[test]
+    fn bad_tables_are_refused() {
+        let good = include_str!("data/kalker_coefficients.csv");
+        let first_row = "a/b,0.1,0.1,0.0,2.51,2.51,0.334,6.42";
+        assert!(good.contains(first_row));
+        let missing_b_over_a = good
+            .lines()
+            .filter(|line| !line.starts_with("b/a,0.5,"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        for (what, table) in [
+            (
+                "off the grid",
+                format!("{good}\na/b,0.15,0.15,0.0,1,1,1,1\n"),
+            ),
+            (
+                "negative",
+                good.replace(first_row, "a/b,0.1,0.1,0.0,-1,2.51,0.334,6.42"),
+            ),
+            (
+                "zero",
+                good.replace(first_row, "a/b,0.1,0.1,0.0,0,2.51,0.334,6.42"),
+            ),
+            ("a row missing on one branch", missing_b_over_a),
+        ] {
+            assert!(parse_kalker_table(&table).is_err(), "{what}");
+        }
     }
 }
