@@ -202,11 +202,22 @@ impl Segment {
         let h = sigma / panels as f64;
         let mut sum = Vector2::zeros();
         for p in 0..panels {
+            // One sine and cosine per panel, at its centre; each node's tangent is that one
+            // turned by the node's small heading offset (|delta| <= 0.1 rad).
             let centre = (p as f64 + 0.5) * h;
+            let theta_c = self.heading_at(centre);
+            let (sin_c, cos_c) = theta_c.sin_cos();
+            let mut panel = Vector2::zeros();
             for (node, weight) in GAUSS_LEGENDRE_8 {
-                let theta = self.heading_at(centre + 0.5 * h * node);
-                sum += weight * 0.5 * h * Vector2::new(theta.cos(), theta.sin());
+                let (sin_d, cos_d) =
+                    small_sin_cos(self.heading_at(centre + 0.5 * h * node) - theta_c);
+                panel += weight * Vector2::new(cos_d, sin_d);
             }
+            let turned = Vector2::new(
+                cos_c * panel.x - sin_c * panel.y,
+                sin_c * panel.x + cos_c * panel.y,
+            );
+            sum += 0.5 * h * turned;
         }
         sum
     }
@@ -215,6 +226,16 @@ impl Segment {
 /// How far past the track's end a point may project (m): the last segment is continued this far
 /// (a continued arc would otherwise close into a phantom circle that passes near the start).
 pub const PROJECTION_END_EXTENSION: f64 = 20.0;
+
+/// sin and cos of a small angle (|x| <= 0.1) by their Taylor series to x^9 and x^10: the first
+/// omitted terms are below 3e-20 there, under a double's rounding of the result.
+fn small_sin_cos(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    let sin = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+    let cos = 1.0
+        - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0))));
+    (sin, cos)
+}
 
 /// 8-point Gauss-Legendre nodes and weights on [-1, 1].
 const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
@@ -688,6 +709,17 @@ fn foot_on_clothoid(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The series against the library's sine and cosine over the range the panels use.
+    #[test]
+    fn small_sin_cos_is_exact_to_rounding() {
+        for i in -100..=100 {
+            let x = 0.1 * f64::from(i) / 100.0;
+            let (sin, cos) = small_sin_cos(x);
+            assert!((sin - x.sin()).abs() <= 2e-17, "sin {x}");
+            assert!((cos - x.cos()).abs() <= 2.3e-16, "cos {x}");
+        }
+    }
 
     #[test]
     fn study_track_layout() {
