@@ -88,6 +88,12 @@ impl Default for ReducerOptions {
     }
 }
 
+/// How far the tangent predictor may move a dependent coordinate, in units of its
+/// characteristic scale: beyond that its second-order error is no longer small against the
+/// Newton tolerance's scale of things and the caller's guess is kept (the integrator's trial
+/// states move the dependent coordinates by 1e-6 to 1e-3 of their scale).
+const PREDICTION_REACH: f64 = 0.1;
+
 /// Result of a position assembly.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Assembly {
@@ -199,6 +205,9 @@ pub struct Reducer {
     vdd: Vec<f64>,
     rhs_m: Vec<f64>,
     q_backup: Vec<f64>,
+    /// `positions_generation` of the last state Newton converged to (the tangent predictor's
+    /// base).
+    converged_generation: Option<u64>,
     zeros_n: Vec<f64>,
     /// External generalised forces added to Q, and Q - bias + extra.
     extra: Vec<f64>,
@@ -271,6 +280,7 @@ impl Reducer {
             vdd: vec![0.0; n],
             rhs_m: vec![0.0; m],
             q_backup: vec![0.0; n],
+            converged_generation: None,
             zeros_n: vec![0.0; n],
             extra: vec![0.0; n],
             q_total: vec![0.0; n],
@@ -607,11 +617,53 @@ impl Reducer {
     ) -> Result<Assembly, ConstraintError> {
         self.prepared = false;
         self.q_backup.copy_from_slice(q);
+        self.predict_dependent(q, at.t, at.params);
         let result = self.newton_iterations(sys, q, qd, at);
-        if result.is_err() {
-            q.copy_from_slice(&self.q_backup);
+        match result {
+            Ok(_) => self.converged_generation = Some(self.stack.positions_generation),
+            Err(_) => q.copy_from_slice(&self.q_backup),
         }
         result
+    }
+
+    /// Newton's starting point from the last evaluated state (q0, t0) along the constraint
+    /// manifold's tangent: `Phi_u du = -(Phi_v dv + Phi_t dt)` with that state's factorised
+    /// Jacobian. Its error is second order in the step, so the integrator's nearby trial states
+    /// (corrector iterates, Jacobian columns) start converged or one correction away. Only from
+    /// a state Newton converged to whose factorisation is at hand (as after an acceleration
+    /// solve there: the integrator's case), and only over a short reach
+    /// (a tangent stretched further may be worse than the caller's guess).
+    fn predict_dependent(&mut self, q: &mut [f64], t: f64, params: &[f64]) {
+        let key = (self.stack.positions_generation, self.layout);
+        if self.converged_generation != Some(key.0)
+            || self.jac_key != Some(key)
+            || self.lu_key != Some((key.0, key.1, self.partition.choices))
+        {
+            return;
+        }
+        let Some((q0, t0)) = self.stack.evaluated_positions(params) else {
+            return;
+        };
+        let (ma, st, dt) = (self.jac.m, &self.stack, t - t0);
+        for (v, &r) in self.rhs_m[..ma].iter_mut().zip(&self.jac.rows) {
+            let mut s = -st.phi_t[r] * dt;
+            for &j in &self.partition.independent {
+                s -= st.phi_q[(r, j)] * (q[j] - q0[j]);
+            }
+            *v = s;
+        }
+        let dep = &self.partition.dependent;
+        self.phi_u.solve(&self.jac, dep, &mut self.rhs_m);
+        let scales = &self.jac.col_scale;
+        let reach = dep
+            .iter()
+            .zip(&self.rhs_m[..ma])
+            .fold(0.0f64, |a, (&j, du)| a.max((du / scales[j]).abs()));
+        if reach <= PREDICTION_REACH {
+            for (du, &j) in self.rhs_m[..ma].iter().zip(dep) {
+                q[j] = q0[j] + du;
+            }
+        }
     }
 
     fn newton_iterations(

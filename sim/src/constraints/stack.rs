@@ -152,6 +152,12 @@ impl ConstraintStack {
         (self.last.same(x) && !self.sensors.is_empty()).then_some(&self.sensors[..])
     }
 
+    /// Positions and time of the last evaluation, if it succeeded and had these parameters:
+    /// the state that `phi_q` and `phi_t` belong to.
+    pub fn evaluated_positions(&self, params: &[f64]) -> Option<(&[f64], f64)> {
+        (self.last.valid && self.last.params == params).then_some((&self.last.q[..], self.last.t))
+    }
+
     /// Evaluate every row at `x` (nothing to do if `x` is the last evaluation's inputs).
     /// Allocates nothing.
     pub fn evaluate(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {

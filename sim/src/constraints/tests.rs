@@ -615,6 +615,40 @@ fn a_diverging_newton_iteration_is_stopped_and_q_restored() {
     );
 }
 
+/// Newton starts from the tangent of the last converged state whose accelerations were solved
+/// (the integrator's sequence of trial states): on the pendulum assembled at x = 0.6
+/// (z = -0.8), a move of x by 1e-7 is predicted to O(1e-14) and needs no correction, by 1e-4
+/// one, whatever the caller's guess (from z = -0.95 Newton alone needs 4). A long jump is not
+/// extrapolated: from x = 0.6 to -0.6 the tangent would move z by 0.9, so the caller's guess
+/// (here the other branch, z = +0.8) is kept.
+#[test]
+fn newton_starts_from_the_tangent_of_the_last_converged_state() {
+    let p = PointPendulum::new(1.0, 1.0, 9.81);
+    let sys = ConstrainedSystem::new(&p);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    red.set_partition(&[0]).unwrap();
+    let mut q = [0.6, -0.9];
+    red.assemble_positions(&sys, &mut q, &AT0).unwrap();
+    assert!((q[1] + 0.8).abs() < 1e-12);
+    let exact = |x: f64| -(1.0 - x * x).sqrt();
+    for (dx, iterations) in [(1e-7, 0), (1e-4, 1)] {
+        red.accelerations(&sys, &inputs(&q, &[0.0, 0.0], 0.0))
+            .unwrap();
+        let x = q[0] + dx;
+        let mut moved = [x, -0.95];
+        let a = red.assemble_positions(&sys, &mut moved, &AT0).unwrap();
+        assert_eq!(a.iterations, iterations, "dx {dx}");
+        assert!((moved[1] - exact(x)).abs() < 1e-12, "dx {dx}: {moved:?}");
+        q = moved;
+    }
+    red.accelerations(&sys, &inputs(&q, &[0.0, 0.0], 0.0))
+        .unwrap();
+    let mut far = [-0.6, 0.85];
+    red.assemble_positions(&sys, &mut far, &AT0).unwrap();
+    // Newton stops at |Phi| <= 1e-12, that is |dz| <= 1e-12 / 0.8
+    assert!((far[1] - 0.8).abs() < 2e-12, "{far:?}");
+}
+
 /// The iteration count is exact: Newton on the pendulum from this guess needs 4 steps, so a
 /// limit of 4 converges and a limit of 3 does not (and says 3).
 #[test]
