@@ -334,25 +334,19 @@ impl Bdf {
                     ws.stats.rejected += 1;
                     retaken = true;
                 }
+                // The step stands: the event functions at its end, just evaluated by
+                // `locate_onset`, are the next step's starting values.
                 Some(_) => {
                     ws.stats.events += 1;
-                    return self.refresh_events(sys, ws);
+                    ws.g_old.copy_from_slice(&ws.g_new);
+                    return Ok(());
                 }
-                None => return self.refresh_events(sys, ws),
+                None => {
+                    ws.g_old.copy_from_slice(&ws.g_new);
+                    return Ok(());
+                }
             }
         }
-    }
-
-    /// The event functions at the last accepted point, for the next step's comparison.
-    fn refresh_events<S: OdeSystem + ?Sized>(
-        &self,
-        sys: &mut S,
-        ws: &mut BdfWorkspace,
-    ) -> Result<(), IntegrateError<S::Error>> {
-        let t = ws.t;
-        ws.y.copy_from_slice(&ws.d[..ws.n]);
-        sys.events(t, &ws.y, &mut ws.g_old)
-            .map_err(|source| IntegrateError::System { t, source })
     }
 
     /// The earliest onset in (t_old, t_new] of an event function that was positive at t_old and

@@ -46,7 +46,8 @@ use std::fmt;
 
 /// The normal-creep loop stops when no tread normal force changes by more than this (N).
 pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-6;
-/// Iteration limit of the normal-creep loop (it contracts by about 0.1 per iteration).
+/// Iteration limit of the normal-creep loop (it contracts by 0.01 to 0.02 per iteration; from
+/// the 1 to 40 N by which a new step's state moves the loads it takes 3 to 5).
 pub const MAX_LOOP_ITERATIONS: usize = 60;
 /// The wheels must stand over their rails at the model's reference pose to this (m).
 const WHEEL_PLACEMENT_TOLERANCE: f64 = 1e-3;
