@@ -9,5 +9,6 @@ pub mod output;
 pub mod plots;
 pub mod run;
 pub mod scenario;
+pub mod sweep;
 pub mod track;
 pub mod vehicle;

@@ -29,6 +29,8 @@ enum Command {
     Eval(cli::eval::EvalArgs),
     /// Wheel-rail contact calculator: Hertz ellipse, Kalker coefficients, creep forces.
     Contact(cli::contact::ContactArgs),
+    /// Batch runs over parameter grids: one summary row per run, resumable, in shards.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() {
@@ -41,6 +43,7 @@ fn main() {
         Command::Generate(args) => cli::generate::run(args),
         Command::Eval(args) => cli::eval::run(args),
         Command::Contact(args) => cli::contact::run(args),
+        Command::Sweep(args) => cli::sweep::run(args),
     };
     if let Err(e) = result {
         if e.formatted {

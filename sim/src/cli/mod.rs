@@ -8,6 +8,7 @@ pub mod models;
 pub mod plot;
 mod report;
 pub mod run;
+pub mod sweep;
 
 use std::fmt;
 

@@ -56,7 +56,7 @@ pub struct RunArgs {
     pub json: bool,
 }
 
-fn parse_assignment(text: &str) -> Result<(String, f64), String> {
+pub(crate) fn parse_assignment(text: &str) -> Result<(String, f64), String> {
     let (name, value) = text
         .split_once('=')
         .ok_or_else(|| format!("`{text}` is not NAME=VALUE"))?;

@@ -1,0 +1,215 @@
+//! `tram sweep`: parses the arguments, shows one progress bar, prints what the sweep did; and
+//! `tram sweep merge`. The work is in `sim::sweep`.
+use super::CliError;
+use super::run::parse_assignment;
+use crate::sweep::{
+    BaseSettings, Case, CaseOutcome, GridAxis, Shard, SweepDefinition, SweepOptions, SweepPlan,
+    SweepProgress, merge, run_sweep,
+};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+    #[command(flatten)]
+    pub sweep: SweepRunArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum SweepCommand {
+    /// Join the summaries of shard folders into one (fails if a case is missing or doubled).
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The shard folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where the merged summary.csv and sweep.json go.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SweepRunArgs {
+    /// Bogies: bw, bi, ba, or all (comma-separated or repeated).
+    #[arg(long, value_delimiter = ',', default_value = "all")]
+    pub model: Vec<String>,
+    /// A grid axis: a runtime parameter of the models (`tram models --parameters`) or speed,
+    /// radius, curve, duration, tread_friction, flange_friction, rail_lateral_stiffness,
+    /// rail_lateral_damping, output_step, rtol, atol, integrator; repeated for more axes (the
+    /// cases are their Cartesian product, times the models).
+    #[arg(long = "grid", value_name = "NAME=V1,V2,...", value_parser = GridAxis::parse)]
+    pub grid: Vec<GridAxis>,
+    /// The sweep's folder: summary.csv, sweep.json (and runs/<id>/ with --histories).
+    #[arg(long, default_value = "sweep")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only the K-th of N parts (the cases whose id is K-1 modulo N).
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// Keep each run's wheels.csv, bodies.csv and summary.json under DIR/runs/<id>/.
+    #[arg(long)]
+    pub histories: bool,
+    /// Simulated time of every run, s (default 8).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Speed along the track, m/s (default 7).
+    #[arg(long, allow_negative_numbers = true)]
+    pub speed: Option<f64>,
+    /// Curve radius, m (default 50; `inf` for straight track).
+    #[arg(long, allow_negative_numbers = true)]
+    pub radius: Option<f64>,
+    /// Direction of the curve: left (default) or right.
+    #[arg(long)]
+    pub curve: Option<String>,
+    /// A parameter fixed for every case (as `tram run --set`).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    pub set: Vec<(String, f64)>,
+    /// Time between output samples, s (default 0.001).
+    #[arg(long, allow_negative_numbers = true)]
+    pub output_step: Option<f64>,
+    /// implicit (BDF, default) or explicit (Dormand-Prince 5(4)).
+    #[arg(long)]
+    pub integrator: Option<String>,
+    /// Relative tolerance of the integrator (default 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of the integrator (default 1e-8).
+    #[arg(long, allow_negative_numbers = true)]
+    pub atol: Option<f64>,
+    /// No progress bar and no closing line.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run(args: &SweepArgs) -> Result<(), CliError> {
+    match &args.command {
+        Some(SweepCommand::Merge(m)) => {
+            let merged = merge(&m.dirs, &m.out).map_err(CliError::failure)?;
+            println!(
+                "merged {} cases of {} folders into {}",
+                merged.cases,
+                m.dirs.len(),
+                merged.summary.display()
+            );
+            Ok(())
+        }
+        None => sweep(&args.sweep),
+    }
+}
+
+fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
+    let definition = SweepDefinition {
+        models: args.model.clone(),
+        grid: args.grid.clone(),
+        base: BaseSettings {
+            duration: args.duration,
+            speed: args.speed,
+            radius: args.radius,
+            curve: args.curve.clone(),
+            output_step: args.output_step,
+            set: args.set.clone(),
+            integrator: args.integrator.clone(),
+            rtol: args.rtol,
+            atol: args.atol,
+        },
+    };
+    if args.jobs == Some(0) {
+        return Err(CliError::input("--jobs must be at least 1"));
+    }
+    let plan = SweepPlan::new(definition).map_err(CliError::input)?;
+    let options = SweepOptions {
+        out: args.out.clone(),
+        jobs: args.jobs,
+        shard: args.shard,
+        histories: args.histories,
+    };
+    let bar = Bar::new(args.quiet);
+    let outcome = run_sweep(&plan, &options, &bar).map_err(CliError::failure)?;
+    bar.bar.finish();
+    if !args.quiet {
+        let shard = args
+            .shard
+            .map_or(String::new(), |s| format!(" (shard {s}: {})", outcome.in_shard));
+        let rate = if outcome.wall_s > 0.0 {
+            outcome.ran as f64 / outcome.wall_s
+        } else {
+            0.0
+        };
+        println!(
+            "{} cases{shard}: {} run ({} failed), {} done before; {:.1} s, {rate:.2} runs/s; summary: {}",
+            outcome.cases,
+            outcome.ran,
+            outcome.failed,
+            outcome.skipped,
+            outcome.wall_s,
+            outcome.summary.display()
+        );
+    }
+    if outcome.failed > 0 {
+        return Err(CliError::failure(format!(
+            "{} of {} runs failed; their rows in {} say why",
+            outcome.failed,
+            outcome.ran,
+            outcome.summary.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The sweep's progress bar on stderr: runs done, failed, runs per second, time left; hidden
+/// when stderr is not a terminal or with --quiet.
+struct Bar {
+    bar: ProgressBar,
+    failed: AtomicUsize,
+}
+
+impl Bar {
+    fn new(quiet: bool) -> Bar {
+        let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::hidden());
+        if !quiet && std::io::stderr().is_terminal() {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+            let style = ProgressStyle::with_template(
+                "sweep [{bar:40}] {pos}/{len} runs, {msg}, {per_sec}, {eta} left",
+            )
+            .map(|s| s.progress_chars("=> "))
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
+            bar.set_style(style);
+        }
+        bar.set_message("0 failed");
+        Bar {
+            bar,
+            failed: AtomicUsize::new(0),
+        }
+    }
+}
+
+impl SweepProgress for Bar {
+    fn start(&self, pending: usize, skipped: usize) {
+        self.bar.set_length(pending as u64);
+        if skipped > 0 {
+            self.bar
+                .println(format!("{skipped} cases done before: their rows are kept"));
+        }
+    }
+
+    fn finished(&self, case: &Case, outcome: &CaseOutcome) {
+        if outcome.failed {
+            let n = self.failed.fetch_add(1, Ordering::Relaxed) + 1;
+            self.bar.set_message(format!("{n} failed"));
+            self.bar.suspend(|| {
+                eprintln!("case {} ({}): {}", case.id, case.model, outcome.status)
+            });
+        }
+        self.bar.inc(1);
+    }
+}

@@ -1,0 +1,367 @@
+//! The case list of a sweep: the models times the Cartesian product of the grid axes, each case
+//! resolved to a checked [`Scenario`] before anything runs; and the shards that partition it.
+
+use crate::scenario::{Scenario, ScenarioRequest};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Grid names that set a field of the scenario request (the others go through `--set`:
+/// the models' runtime parameters and the scenario's friction and rail parameters).
+const REQUEST_FIELDS: &[&str] = &[
+    "speed",
+    "radius",
+    "curve",
+    "duration",
+    "output_step",
+    "integrator",
+    "rtol",
+    "atol",
+];
+/// Of [`REQUEST_FIELDS`], those whose value is a word, not a number.
+const TEXT_FIELDS: &[&str] = &["curve", "integrator"];
+
+/// One axis of the grid: a parameter name and its values, as the user wrote them (trimmed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridAxis {
+    pub name: String,
+    pub values: Vec<String>,
+}
+
+impl GridAxis {
+    /// Parses `NAME=V1,V2,...`.
+    pub fn parse(text: &str) -> Result<GridAxis, String> {
+        let (name, values) = text
+            .split_once('=')
+            .ok_or_else(|| format!("--grid `{text}` is not NAME=V1,V2,..."))?;
+        let name = name.trim().to_string();
+        let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+        if name.is_empty() || values.iter().any(|v| v.is_empty()) {
+            return Err(format!(
+                "--grid `{text}`: a name and non-empty values are needed"
+            ));
+        }
+        Ok(GridAxis { name, values })
+    }
+}
+
+/// The settings every case shares (those of `tram run`; `None`: the study's default).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BaseSettings {
+    pub duration: Option<f64>,
+    pub speed: Option<f64>,
+    pub radius: Option<f64>,
+    pub curve: Option<String>,
+    pub output_step: Option<f64>,
+    pub set: Vec<(String, f64)>,
+    pub integrator: Option<String>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+}
+
+/// What defines a sweep (stored as `sweep.json`; a resume must match it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepDefinition {
+    /// Bogie names, resolved (`all` expanded) by [`SweepPlan::new`].
+    pub models: Vec<String>,
+    pub grid: Vec<GridAxis>,
+    pub base: BaseSettings,
+}
+
+impl SweepDefinition {
+    /// The number of cases: models times the product of the axes' lengths.
+    pub fn case_count(&self) -> usize {
+        self.models.len() * self.grid.iter().map(|a| a.values.len()).product::<usize>()
+    }
+
+    /// The model and the grid values of case `id`: the models vary slowest, then the axes in
+    /// their order, the last fastest.
+    pub fn case_values(&self, id: usize) -> (&str, Vec<&str>) {
+        let mut rest = id;
+        let mut values = vec![""; self.grid.len()];
+        for (slot, axis) in values.iter_mut().zip(&self.grid).rev() {
+            *slot = &axis.values[rest % axis.values.len()];
+            rest /= axis.values.len();
+        }
+        (&self.models[rest], values)
+    }
+
+    fn request(&self, values: &[&str]) -> Result<ScenarioRequest, String> {
+        let b = &self.base;
+        let mut r = ScenarioRequest {
+            // Every model of the sweep, so that a parameter of one of them is known; the case
+            // keeps its own model only (see `SweepPlan::new`).
+            models: self.models.clone(),
+            duration: b.duration,
+            speed: b.speed,
+            radius: b.radius,
+            curve: b.curve.clone(),
+            output_step: b.output_step,
+            set: b.set.clone(),
+            integrator: b.integrator.clone(),
+            rtol: b.rtol,
+            atol: b.atol,
+        };
+        for (axis, value) in self.grid.iter().zip(values) {
+            let name = axis.name.as_str();
+            if TEXT_FIELDS.contains(&name) {
+                let text = Some(value.to_string());
+                match name {
+                    "curve" => r.curve = text,
+                    _ => r.integrator = text,
+                }
+                continue;
+            }
+            let number: f64 = value
+                .parse()
+                .map_err(|_| format!("--grid {name}: `{value}` is not a number"))?;
+            match name {
+                "speed" => r.speed = Some(number),
+                "radius" => r.radius = Some(number),
+                "duration" => r.duration = Some(number),
+                "output_step" => r.output_step = Some(number),
+                "rtol" => r.rtol = Some(number),
+                "atol" => r.atol = Some(number),
+                _ => r.set.push((name.to_string(), number)),
+            }
+        }
+        Ok(r)
+    }
+
+    /// Problems of the definition itself (before its cases are resolved).
+    fn problems(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        let b = &self.base;
+        for (i, axis) in self.grid.iter().enumerate() {
+            let name = axis.name.as_str();
+            if name == "model" {
+                problems.push("--grid model: give the models with --model".to_string());
+            }
+            if self.grid[..i].iter().any(|a| a.name == name) {
+                problems.push(format!("--grid {name} is given twice"));
+            }
+            let fixed = match name {
+                "speed" => b.speed.is_some(),
+                "radius" => b.radius.is_some(),
+                "curve" => b.curve.is_some(),
+                "duration" => b.duration.is_some(),
+                "output_step" => b.output_step.is_some(),
+                "integrator" => b.integrator.is_some(),
+                "rtol" => b.rtol.is_some(),
+                "atol" => b.atol.is_some(),
+                _ => b.set.iter().any(|(n, _)| n == name),
+            };
+            if fixed {
+                problems.push(format!(
+                    "{name} is both swept (--grid) and fixed (--{}{name})",
+                    if REQUEST_FIELDS.contains(&name) {
+                        ""
+                    } else {
+                        "set "
+                    }
+                ));
+            }
+            for (j, v) in axis.values.iter().enumerate() {
+                if axis.values[..j].contains(v) {
+                    problems.push(format!("--grid {name}: the value {v} is given twice"));
+                }
+            }
+        }
+        problems
+    }
+}
+
+/// One run of the sweep.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Its index in the full case list (stable: the same definition gives the same ids).
+    pub id: usize,
+    pub model: &'static str,
+    /// The grid values, one per axis, as written.
+    pub values: Vec<String>,
+    /// Resolved, with this case's model only.
+    pub scenario: Scenario,
+}
+
+impl Case {
+    /// `bw speed=7 k_sec_lat=1e6`, for messages.
+    pub fn describe(&self, grid: &[GridAxis]) -> String {
+        let mut text = self.model.to_string();
+        for (axis, v) in grid.iter().zip(&self.values) {
+            text.push_str(&format!(" {}={v}", axis.name));
+        }
+        text
+    }
+}
+
+/// A checked sweep: its definition and every case resolved.
+#[derive(Debug, Clone)]
+pub struct SweepPlan {
+    pub definition: SweepDefinition,
+    pub cases: Vec<Case>,
+}
+
+impl SweepPlan {
+    /// Resolves every case; every problem (an unknown name, a value out of range) is reported
+    /// here, before anything runs, once per distinct message with the first case it concerns.
+    pub fn new(mut definition: SweepDefinition) -> Result<SweepPlan, String> {
+        let models = Scenario::resolve(&ScenarioRequest {
+            models: definition.models.clone(),
+            ..Default::default()
+        })
+        .map_err(|e| e.to_string())?;
+        definition.models = models.models.iter().map(|l| l.model.to_string()).collect();
+        let mut problems = definition.problems();
+        if !problems.is_empty() {
+            return Err(problems.join("\n"));
+        }
+        let count = definition.case_count();
+        let mut cases = Vec::with_capacity(count);
+        for id in 0..count {
+            let (model, values) = definition.case_values(id);
+            let resolved = definition
+                .request(&values)
+                .and_then(|r| Scenario::resolve(&r));
+            let describe = || {
+                let mut text = model.to_string();
+                for (axis, v) in definition.grid.iter().zip(&values) {
+                    text.push_str(&format!(" {}={v}", axis.name));
+                }
+                text
+            };
+            match resolved {
+                Ok(mut scenario) => {
+                    let layout = scenario
+                        .models
+                        .iter()
+                        .copied()
+                        .find(|l| l.model == model)
+                        .expect("the case's model is among the sweep's");
+                    scenario.models = vec![layout];
+                    cases.push(Case {
+                        id,
+                        model: layout.model,
+                        values: values.iter().map(|v| v.to_string()).collect(),
+                        scenario,
+                    });
+                }
+                Err(e) => {
+                    for line in e.lines() {
+                        if !problems.iter().any(|p: &String| p.ends_with(line)) {
+                            problems.push(format!("case {id} ({}): {line}", describe()));
+                        }
+                    }
+                }
+            }
+        }
+        if problems.is_empty() {
+            Ok(SweepPlan { definition, cases })
+        } else {
+            Err(problems.join("\n"))
+        }
+    }
+}
+
+/// The K-th of N parts of a sweep (K from 1): the cases whose id is K-1 modulo N.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// Parses `K/N` (1 <= K <= N).
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || format!("--shard `{text}` is not K/N with 1 <= K <= N");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    pub fn contains(&self, id: usize) -> bool {
+        id % self.count == self.index - 1
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn definition(models: &[&str], grid: &[&str]) -> SweepDefinition {
+        SweepDefinition {
+            models: models.iter().map(|m| m.to_string()).collect(),
+            grid: grid.iter().map(|g| GridAxis::parse(g).unwrap()).collect(),
+            base: BaseSettings::default(),
+        }
+    }
+
+    #[test]
+    fn cases_are_the_product_with_the_last_axis_fastest() {
+        let plan = SweepPlan::new(definition(
+            &["bw", "ba"],
+            &["speed=6,7,8", "curve=left,right", "tread_friction=0.3"],
+        ))
+        .unwrap();
+        assert_eq!(plan.cases.len(), 12);
+        let c = &plan.cases[7];
+        assert_eq!((c.id, c.model), (7, "ba"));
+        assert_eq!(c.values, ["6", "right", "0.3"]);
+        assert_eq!(c.scenario.speed, 6.0);
+        assert_eq!(c.scenario.curve, crate::track::Side::Right);
+        assert_eq!(c.scenario.contact.tread_friction, 0.3);
+        assert_eq!(c.scenario.models.len(), 1);
+        assert_eq!(plan.cases[5].values, ["8", "right", "0.3"]);
+        assert_eq!(plan.cases[5].model, "bw");
+        // `all` is expanded, so that the stored definition names the models.
+        let all = SweepPlan::new(definition(&["all"], &[])).unwrap();
+        assert_eq!(all.definition.models, ["bw", "bi", "ba"]);
+        assert_eq!(all.cases.len(), 3);
+    }
+
+    #[test]
+    fn bad_grids_are_refused_with_every_reason() {
+        let e = SweepPlan::new(definition(
+            &["bw"],
+            &["speed=7,-1", "nonsense=1", "curve=left,up", "radius=abc"],
+        ))
+        .unwrap_err();
+        for needle in [
+            "--speed must be positive, got -1",
+            "nonsense",
+            "--curve must be left or right, got `up`",
+            "`abc` is not a number",
+        ] {
+            assert!(e.contains(needle), "missing `{needle}` in:\n{e}");
+        }
+        // Each distinct problem once.
+        assert_eq!(e.matches("nonsense").count(), 1, "{e}");
+        let twice = SweepPlan::new(definition(&["bw"], &["speed=7,7", "speed=6"])).unwrap_err();
+        assert!(twice.contains("given twice"), "{twice}");
+        let mut fixed = definition(&["bw"], &["speed=6,7"]);
+        fixed.base.speed = Some(7.0);
+        assert!(SweepPlan::new(fixed).unwrap_err().contains("both swept"));
+    }
+
+    #[test]
+    fn shards_partition_the_ids() {
+        assert!(Shard::parse("0/3").is_err());
+        assert!(Shard::parse("4/3").is_err());
+        assert!(Shard::parse("x").is_err());
+        let shards: Vec<Shard> = (1..=3)
+            .map(|k| Shard::parse(&format!("{k}/3")).unwrap())
+            .collect();
+        for id in 0..20 {
+            assert_eq!(shards.iter().filter(|s| s.contains(id)).count(), 1);
+        }
+        assert!(shards[1].contains(4));
+    }
+}
