@@ -137,9 +137,9 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
     let outcome = run_sweep(&plan, &options, &bar).map_err(CliError::failure)?;
     bar.bar.finish();
     if !args.quiet {
-        let shard = args
-            .shard
-            .map_or(String::new(), |s| format!(" (shard {s}: {})", outcome.in_shard));
+        let shard = args.shard.map_or(String::new(), |s| {
+            format!(" (shard {s}: {})", outcome.in_shard)
+        });
         let rate = if outcome.wall_s > 0.0 {
             outcome.ran as f64 / outcome.wall_s
         } else {
@@ -206,9 +206,8 @@ impl SweepProgress for Bar {
         if outcome.failed {
             let n = self.failed.fetch_add(1, Ordering::Relaxed) + 1;
             self.bar.set_message(format!("{n} failed"));
-            self.bar.suspend(|| {
-                eprintln!("case {} ({}): {}", case.id, case.model, outcome.status)
-            });
+            self.bar
+                .suspend(|| eprintln!("case {} ({}): {}", case.id, case.model, outcome.status));
         }
         self.bar.inc(1);
     }

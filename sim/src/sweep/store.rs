@@ -65,9 +65,8 @@ impl SummaryFile {
         definition: &SweepDefinition,
         shard: Option<Shard>,
     ) -> Result<SummaryFile, String> {
-        let cannot = |what: &str, p: &Path, e: std::io::Error| {
-            format!("cannot {what} {}: {e}", p.display())
-        };
+        let cannot =
+            |what: &str, p: &Path, e: std::io::Error| format!("cannot {what} {}: {e}", p.display());
         std::fs::create_dir_all(dir).map_err(|e| cannot("create", dir, e))?;
         // Compared as text: the same arguments give the same bytes (a number read back
         // from JSON need not be bit-identical).
@@ -77,8 +76,8 @@ impl SummaryFile {
         let sweep_path = dir.join(SWEEP_FILE);
         let path = dir.join(SUMMARY_FILE);
         if sweep_path.exists() {
-            let stored = std::fs::read_to_string(&sweep_path)
-                .map_err(|e| cannot("read", &sweep_path, e))?;
+            let stored =
+                std::fs::read_to_string(&sweep_path).map_err(|e| cannot("read", &sweep_path, e))?;
             if stored != description {
                 return Err(format!(
                     "{} holds another sweep (its {SWEEP_FILE} has other models, grid, settings or shard); resume only with the same arguments, or choose another --out",
@@ -166,8 +165,8 @@ fn read_rows(
     cases: usize,
     repair: bool,
 ) -> Result<BTreeMap<usize, String>, String> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
     if repair && complete < text.len() {
         let file = OpenOptions::new()
@@ -190,10 +189,7 @@ fn read_rows(
             .filter(|&id| id < cases)
             .ok_or_else(|| format!("{} line {}: not a row of this sweep", path.display(), n + 2))?;
         if rows.insert(id, line.to_string()).is_some() {
-            return Err(format!(
-                "{}: case {id} appears twice",
-                path.display()
-            ));
+            return Err(format!("{}: case {id} appears twice", path.display()));
         }
     }
     Ok(rows)
@@ -279,7 +275,8 @@ mod tests {
     use super::*;
 
     fn dir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("tram-sweep-store-{}-{name}", std::process::id()));
+        let d =
+            std::env::temp_dir().join(format!("tram-sweep-store-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
     }
@@ -312,7 +309,9 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(&lines[1..], ["0,bw,6,ok", "2,bw,8,ok"]);
-        let e = SummaryFile::open(&d, &definition("6,7"), None).err().unwrap();
+        let e = SummaryFile::open(&d, &definition("6,7"), None)
+            .err()
+            .unwrap();
         assert!(e.contains("another sweep"), "{e}");
         let shard = Shard::parse("1/2").ok();
         assert!(SummaryFile::open(&d, &def, shard).is_err());

@@ -1,0 +1,443 @@
+//! `tram sweep`: rows equal single runs, shards partition and merge back, an interrupted sweep
+//! resumes to the same rows, a failing case is a row, bad grids are refused before any run.
+use serde_json::Value;
+use sim::output::{ResultFiles, summary_json};
+use sim::scenario::{Scenario, ScenarioRequest};
+use sim::sweep::{
+    BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, TIMING_COLUMNS,
+    figure_columns, run_sweep, split,
+};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn tram(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tram"))
+        .args(args)
+        .output()
+        .expect("tram runs")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tram-sweep-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// summary.csv as (header, rows by id, each a map column -> cell).
+fn read_summary(dir: &Path) -> (Vec<String>, BTreeMap<usize, BTreeMap<String, String>>) {
+    let path = dir.join("summary.csv");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(text.ends_with('\n'), "the last row is complete");
+    let mut lines = text.lines();
+    let header = split(lines.next().unwrap());
+    let mut rows = BTreeMap::new();
+    for line in lines {
+        let cells = split(line);
+        assert_eq!(cells.len(), header.len(), "{line}");
+        let row: BTreeMap<String, String> = header.iter().cloned().zip(cells).collect();
+        let id = row["id"].parse().unwrap();
+        assert!(rows.insert(id, row).is_none(), "case {id} twice");
+    }
+    (header, rows)
+}
+
+/// The rows without their timing columns (the only ones that depend on the machine's load).
+fn without_timing(
+    rows: &BTreeMap<usize, BTreeMap<String, String>>,
+) -> BTreeMap<usize, BTreeMap<String, String>> {
+    rows.iter()
+        .map(|(id, r)| {
+            let mut r = r.clone();
+            for t in TIMING_COLUMNS {
+                r.remove(t);
+            }
+            (*id, r)
+        })
+        .collect()
+}
+
+fn definition(models: &[&str], grid: &[&str], duration: f64) -> SweepDefinition {
+    SweepDefinition {
+        models: models.iter().map(|m| m.to_string()).collect(),
+        grid: grid.iter().map(|g| GridAxis::parse(g).unwrap()).collect(),
+        base: BaseSettings {
+            duration: Some(duration),
+            output_step: Some(0.01),
+            ..Default::default()
+        },
+    }
+}
+
+fn sweep_in(dir: &Path, definition: SweepDefinition, jobs: usize, histories: bool) {
+    let plan = SweepPlan::new(definition).unwrap();
+    let outcome = run_sweep(
+        &plan,
+        &SweepOptions {
+            out: dir.to_path_buf(),
+            jobs: Some(jobs),
+            shard: None,
+            histories,
+        },
+        &(),
+    )
+    .unwrap();
+    assert_eq!(outcome.ran, plan.cases.len());
+}
+
+/// The cell of a summary.json value, as the row writes it (exact: shortest round-trip form).
+fn cell(v: &Value) -> String {
+    match v {
+        Value::Null => String::new(),
+        Value::Number(n) if n.is_f64() => format!("{:?}", n.as_f64().unwrap()),
+        Value::Number(n) => n.to_string(),
+        other => panic!("not a number: {other}"),
+    }
+}
+
+/// Into the curve (1.6 s at 6 and 8 m/s: the front flanges touch), so that the figures are
+/// real forces; each row equals the summary of a single run of its case through the library's
+/// run path, and the summary.json the sweep kept under runs/<id>/.
+#[test]
+fn rows_equal_single_runs_of_the_same_cases() {
+    let dir = out_dir("rows");
+    sweep_in(
+        &dir,
+        definition(&["bw", "ba"], &["speed=6,8"], 1.6),
+        2,
+        true,
+    );
+    let (header, rows) = read_summary(&dir);
+    assert_eq!(&header[..4], ["id", "model", "speed", "status"]);
+    assert_eq!(rows.len(), 4);
+    for (id, row) in &rows {
+        let (model, speed) = (row["model"].as_str(), row["speed"].parse::<f64>().unwrap());
+        assert_eq!(
+            (model, speed),
+            ([("bw", 6.0), ("bw", 8.0), ("ba", 6.0), ("ba", 8.0)])[*id]
+        );
+        assert_eq!(row["status"], "ok");
+        // The single run, as `tram run --model M --speed V --duration 1.6 --output-step 0.01`.
+        let scenario = Scenario::resolve(&ScenarioRequest {
+            models: vec![model.into()],
+            speed: Some(speed),
+            duration: Some(1.6),
+            output_step: Some(0.01),
+            ..Default::default()
+        })
+        .unwrap();
+        let vehicle = scenario.vehicle(scenario.models[0]).unwrap();
+        let run_dir = out_dir(&format!("rows-single-{id}"));
+        let mut files = ResultFiles::create(&run_dir, &scenario, &vehicle).unwrap();
+        let report = sim::run::run(&scenario, &vehicle, &mut files, &mut |_| {});
+        let summary = summary_json(&scenario, &vehicle, &report, &files.summary);
+        // Columns by hand, then every figure column by its path.
+        let by_hand = [
+            (
+                "fl_n_flange_peak",
+                &summary["wheels"]["fl"]["n_flange"]["peak"],
+            ),
+            (
+                "fr_fy_tread_steady",
+                &summary["wheels"]["fr"]["fy_tread"]["steady"],
+            ),
+            (
+                "rr_y_over_q_max",
+                &summary["wheels"]["rr"]["y_over_q"]["max"],
+            ),
+            (
+                "rl_t_gamma_steady",
+                &summary["wheels"]["rl"]["t_gamma"]["steady"],
+            ),
+            (
+                "rail_right_lateral_peak",
+                &summary["rails"]["right"]["lateral"]["peak"],
+            ),
+            ("steps", &summary["steps"]),
+        ];
+        for (column, value) in by_hand {
+            assert_eq!(row[column], cell(value), "case {id} {column}");
+        }
+        let flange: f64 = row["fl_n_flange_peak"].parse().unwrap();
+        let outer: f64 = row["fr_n_flange_peak"].parse().unwrap();
+        assert!(
+            flange.max(outer) > 1e3,
+            "case {id}: no flange force: {flange} {outer}"
+        );
+        let kept: Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(format!("runs/{id}/summary.json"))).unwrap(),
+        )
+        .unwrap();
+        assert!(dir.join(format!("runs/{id}/wheels.csv")).exists());
+        for (column, path) in figure_columns() {
+            if TIMING_COLUMNS.contains(&column.as_str()) {
+                continue;
+            }
+            let at = |v: &Value| path.iter().fold(v.clone(), |v, k| v[k.as_str()].clone());
+            assert_eq!(row[&column], cell(&at(&summary)), "case {id} {column}");
+            // summary.json read back: serde_json's parser may be one unit in the last place off.
+            let (a, b) = (&row[&column], cell(&at(&kept)));
+            if a != &b {
+                let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+                assert!(
+                    (a - b).abs() <= 1e-12 * a.abs(),
+                    "case {id} {column} (runs/{id}): {a} {b}"
+                );
+            }
+        }
+    }
+    // A sweep without histories gives the same rows, and keeps no runs/.
+    let plain = out_dir("rows-plain");
+    sweep_in(
+        &plain,
+        definition(&["bw", "ba"], &["speed=6,8"], 1.6),
+        1,
+        false,
+    );
+    assert!(!plain.join("runs").exists());
+    assert_eq!(
+        without_timing(&read_summary(&plain).1),
+        without_timing(&rows)
+    );
+}
+
+const SHARD_GRID: [&str; 6] = [
+    "--model",
+    "bw,bi",
+    "--grid",
+    "speed=6,7,8",
+    "--grid",
+    "curve=left,right",
+];
+
+/// Three shards of 12 cases: each holds exactly its ids, together all; merged they equal the
+/// sweep run in one process. A merge with a shard missing, or one twice, fails.
+#[test]
+fn shards_partition_the_cases_and_merge_back() {
+    let full = out_dir("full");
+    sweep_in(
+        &full,
+        definition(&["bw", "bi"], &["speed=6,7,8", "curve=left,right"], 0.3),
+        2,
+        false,
+    );
+    let (header, all) = read_summary(&full);
+    assert_eq!(all.len(), 12);
+    assert_eq!(all[&7]["curve"], "right");
+    let mut shards = Vec::new();
+    for k in 1..=3 {
+        let dir = out_dir(&format!("shard-{k}"));
+        let shard = format!("{k}/3");
+        let mut args = vec!["sweep", "--out", s(&dir), "--duration", "0.3"];
+        args.extend(["--output-step", "0.01", "--shard", &shard, "--quiet"]);
+        args.extend(SHARD_GRID);
+        let o = tram(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (h, rows) = read_summary(&dir);
+        assert_eq!(h, header);
+        let ids: Vec<usize> = rows.keys().copied().collect();
+        let expected: Vec<usize> = (0..12).filter(|id| id % 3 == k - 1).collect();
+        assert_eq!(ids, expected, "shard {k}");
+        shards.push(dir);
+    }
+    let merged = out_dir("merged");
+    let mut args = vec!["sweep", "merge"];
+    args.extend(shards.iter().map(|d| s(d)));
+    args.extend(["--out", s(&merged)]);
+    let o = tram(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (h, rows) = read_summary(&merged);
+    assert_eq!(h, header);
+    assert_eq!(without_timing(&rows), without_timing(&all));
+    // Missing shard 3; shard 1 twice.
+    let bad = out_dir("merged-bad");
+    let o = tram(&[
+        "sweep",
+        "merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&bad),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("4 of 12 cases are missing: 2, 5, 8, 11"),
+        "{err}"
+    );
+    let o = tram(&[
+        "sweep",
+        "merge",
+        s(&shards[0]),
+        s(&shards[0]),
+        s(&shards[1]),
+        s(&shards[2]),
+        "--out",
+        s(&bad),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("4 cases appear more than once"), "{err}");
+    assert!(!bad.join("summary.csv").exists());
+}
+
+/// Kills the sweep process (SIGKILL) after its first rows, checks the file is valid, starts it
+/// again with the same arguments: the rows from before are kept as they were (their wall times
+/// too: they did not run again), the rest are added, and the rows equal an uninterrupted sweep.
+#[test]
+fn an_interrupted_sweep_resumes_to_the_same_rows() {
+    let dir = out_dir("killed");
+    let args = [
+        "sweep",
+        "--out",
+        s(&dir),
+        "--model",
+        "bw,bi",
+        "--grid",
+        "speed=6,7,8",
+        "--duration",
+        "2",
+        "--output-step",
+        "0.01",
+        "--jobs",
+        "1",
+        "--quiet",
+    ];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tram"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let summary = dir.join("summary.csv");
+    let start = Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(&summary).map_or(0, |t| t.lines().count().max(1) - 1);
+        if rows >= 1 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no row after 60 s"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let (_, before) = read_summary(&dir);
+    assert!(
+        !before.is_empty() && before.len() < 6,
+        "the kill must come in the middle of the sweep: {} rows",
+        before.len()
+    );
+    let o = tram(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (_, after) = read_summary(&dir);
+    assert_eq!(after.len(), 6);
+    for (id, row) in &before {
+        assert_eq!(&after[id], row, "case {id} was kept as it was");
+    }
+    let reference = out_dir("uninterrupted");
+    sweep_in(
+        &reference,
+        definition(&["bw", "bi"], &["speed=6,7,8"], 2.0),
+        2,
+        false,
+    );
+    assert_eq!(
+        without_timing(&after),
+        without_timing(&read_summary(&reference).1)
+    );
+    // A third start finds everything done and changes nothing.
+    let o = tram(&args);
+    assert!(o.status.success());
+    assert_eq!(read_summary(&dir).1, after);
+    // The same folder with other arguments is another sweep: refused, the rows untouched.
+    let mut other = args.to_vec();
+    other[6] = "speed=6,7";
+    let o = tram(&other);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("holds another sweep"), "{err}");
+    assert_eq!(read_summary(&dir).1, after);
+}
+
+/// No vertical secondary stiffness: the coach has no static equilibrium. That case's row says
+/// so with empty figures; the other case of the sweep finishes; the exit code says a run failed.
+#[test]
+fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
+    let dir = out_dir("failing");
+    let o = tram(&[
+        "sweep",
+        "--out",
+        s(&dir),
+        "--model",
+        "bw",
+        "--grid",
+        "k_sec_vert=0,320000,640000",
+        "--duration",
+        "0.3",
+        "--output-step",
+        "0.01",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 of 3 runs failed"), "{err}");
+    let (_, rows) = read_summary(&dir);
+    assert_eq!(rows.len(), 3);
+    let failed = &rows[&0];
+    assert_eq!(failed["k_sec_vert"], "0");
+    assert!(failed["status"].starts_with("failed"), "{failed:?}");
+    assert!(
+        failed["status"].contains("static equilibrium"),
+        "{failed:?}"
+    );
+    assert_eq!(failed["steps"], "");
+    assert_eq!(failed["fl_n_tread_peak"], "");
+    for id in [1, 2] {
+        assert_eq!(rows[&id]["status"], "ok");
+        let load: f64 = rows[&id]["fl_n_tread_peak"].parse().unwrap();
+        assert!(load > 1e4, "case {id}: wheel load {load}");
+    }
+}
+
+/// Unknown names and values out of range are input errors (exit 2) before anything runs: not
+/// even the sweep's folder is made.
+#[test]
+fn bad_grids_are_errors_before_any_run() {
+    for (grid, needle) in [
+        (vec!["--grid", "nonsense=1,2"], "--set nonsense"),
+        (
+            vec!["--grid", "speed=7,-2"],
+            "--speed must be positive, got -2",
+        ),
+        (vec!["--grid", "radius=50,5"], "--radius must be at least"),
+        (
+            vec!["--grid", "curve=left,up"],
+            "--curve must be left or right",
+        ),
+        (vec!["--grid", "k_sec_lat=1e6,-1"], "must not be negative"),
+        (vec!["--grid", "coach_mass=abc"], "`abc` is not a number"),
+        (vec!["--grid", "speed=6", "--speed", "7"], "both swept"),
+        (vec!["--grid", "speed"], "is not NAME=V1,V2"),
+        (vec!["--model", "tgv"], "not a bogie model"),
+        (vec!["--shard", "4/3"], "--shard `4/3`"),
+        (vec!["--jobs", "0"], "--jobs must be at least 1"),
+    ] {
+        let dir = out_dir("bad");
+        let mut args = vec!["sweep", "--out", s(&dir), "--duration", "0.3"];
+        args.extend(&grid);
+        let o = tram(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{grid:?}: {err}");
+        assert!(err.contains(needle), "{grid:?}: {err}");
+        assert!(
+            !dir.exists(),
+            "{grid:?}: an input error must not start the sweep"
+        );
+    }
+}
