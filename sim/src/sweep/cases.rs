@@ -85,7 +85,9 @@ impl SweepDefinition {
         (&self.models[rest], values)
     }
 
-    fn request(&self, values: &[&str]) -> Result<ScenarioRequest, String> {
+    /// The scenario request of a case; values that are not numbers go to `problems` (and
+    /// leave the default, so that the request's other problems are still found).
+    fn request(&self, values: &[&str], problems: &mut Vec<String>) -> ScenarioRequest {
         let b = &self.base;
         let mut r = ScenarioRequest {
             // Every model of the sweep, so that a parameter of one of them is known; the case
@@ -111,9 +113,10 @@ impl SweepDefinition {
                 }
                 continue;
             }
-            let number: f64 = value
-                .parse()
-                .map_err(|_| format!("--grid {name}: `{value}` is not a number"))?;
+            let Ok(number) = value.parse::<f64>() else {
+                problems.push(format!("--grid {name}: `{value}` is not a number"));
+                continue;
+            };
             match name {
                 "speed" => r.speed = Some(number),
                 "radius" => r.radius = Some(number),
@@ -124,7 +127,7 @@ impl SweepDefinition {
                 _ => r.set.push((name.to_string(), number)),
             }
         }
-        Ok(r)
+        r
     }
 
     /// Problems of the definition itself (before its cases are resolved).
@@ -218,9 +221,16 @@ impl SweepPlan {
         let mut cases = Vec::with_capacity(count);
         for id in 0..count {
             let (model, values) = definition.case_values(id);
-            let resolved = definition
-                .request(&values)
-                .and_then(|r| Scenario::resolve(&r));
+            let mut parse_problems = Vec::new();
+            let request = definition.request(&values, &mut parse_problems);
+            let resolved = match Scenario::resolve(&request) {
+                Ok(s) if parse_problems.is_empty() => Ok(s),
+                Ok(_) => Err(parse_problems.join("\n")),
+                Err(e) => {
+                    parse_problems.push(e);
+                    Err(parse_problems.join("\n"))
+                }
+            };
             let describe = || {
                 let mut text = model.to_string();
                 for (axis, v) in definition.grid.iter().zip(&values) {
@@ -343,7 +353,8 @@ mod tests {
             assert!(e.contains(needle), "missing `{needle}` in:\n{e}");
         }
         // Each distinct problem once.
-        assert_eq!(e.matches("nonsense").count(), 1, "{e}");
+        assert_eq!(e.matches("not a runtime parameter").count(), 1, "{e}");
+        assert_eq!(e.lines().count(), 4, "{e}");
         let twice = SweepPlan::new(definition(&["bw"], &["speed=7,7", "speed=6"])).unwrap_err();
         assert!(twice.contains("given twice"), "{twice}");
         let mut fixed = definition(&["bw"], &["speed=6,7"]);
