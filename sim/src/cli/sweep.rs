@@ -133,7 +133,7 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
         shard: args.shard,
         histories: args.histories,
     };
-    let bar = Bar::new(args.quiet);
+    let bar = Bar::new(args.quiet, &plan.definition.grid);
     let outcome = run_sweep(&plan, &options, &bar).map_err(CliError::failure)?;
     bar.bar.finish();
     if !args.quiet {
@@ -170,11 +170,12 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
 /// when stderr is not a terminal or with --quiet.
 struct Bar {
     bar: ProgressBar,
+    grid: Vec<GridAxis>,
     failed: AtomicUsize,
 }
 
 impl Bar {
-    fn new(quiet: bool) -> Bar {
+    fn new(quiet: bool, grid: &[GridAxis]) -> Bar {
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::hidden());
         if !quiet && std::io::stderr().is_terminal() {
             bar.set_draw_target(ProgressDrawTarget::stderr());
@@ -188,6 +189,7 @@ impl Bar {
         bar.set_message("0 failed");
         Bar {
             bar,
+            grid: grid.to_vec(),
             failed: AtomicUsize::new(0),
         }
     }
@@ -206,8 +208,14 @@ impl SweepProgress for Bar {
         if outcome.failed {
             let n = self.failed.fetch_add(1, Ordering::Relaxed) + 1;
             self.bar.set_message(format!("{n} failed"));
-            self.bar
-                .suspend(|| eprintln!("case {} ({}): {}", case.id, case.model, outcome.status));
+            self.bar.suspend(|| {
+                eprintln!(
+                    "case {} ({}): {}",
+                    case.id,
+                    case.describe(&self.grid),
+                    outcome.status
+                )
+            });
         }
         self.bar.inc(1);
     }

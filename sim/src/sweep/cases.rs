@@ -188,12 +188,17 @@ pub struct Case {
 impl Case {
     /// `bw speed=7 k_sec_lat=1e6`, for messages.
     pub fn describe(&self, grid: &[GridAxis]) -> String {
-        let mut text = self.model.to_string();
-        for (axis, v) in grid.iter().zip(&self.values) {
-            text.push_str(&format!(" {}={v}", axis.name));
-        }
-        text
+        let values: Vec<&str> = self.values.iter().map(String::as_str).collect();
+        describe(self.model, grid, &values)
     }
+}
+
+fn describe(model: &str, grid: &[GridAxis], values: &[&str]) -> String {
+    let mut text = model.to_string();
+    for (axis, v) in grid.iter().zip(values) {
+        text.push_str(&format!(" {}={v}", axis.name));
+    }
+    text
 }
 
 /// A checked sweep: its definition and every case resolved.
@@ -231,13 +236,6 @@ impl SweepPlan {
                     Err(parse_problems.join("\n"))
                 }
             };
-            let describe = || {
-                let mut text = model.to_string();
-                for (axis, v) in definition.grid.iter().zip(&values) {
-                    text.push_str(&format!(" {}={v}", axis.name));
-                }
-                text
-            };
             match resolved {
                 Ok(mut scenario) => {
                     let layout = scenario
@@ -257,7 +255,10 @@ impl SweepPlan {
                 Err(e) => {
                     for line in e.lines() {
                         if !problems.iter().any(|p: &String| p.ends_with(line)) {
-                            problems.push(format!("case {id} ({}): {line}", describe()));
+                            problems.push(format!(
+                                "case {id} ({}): {line}",
+                                describe(model, &definition.grid, &values)
+                            ));
                         }
                     }
                 }
