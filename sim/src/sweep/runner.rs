@@ -4,7 +4,10 @@
 //! set the track's length, the model parameters its placement and wheel radii, the friction
 //! its contact laws), so there is nothing to share between two cases but the compiled model,
 //! which is static code. The run builds its workspace once and reuses it for every step; the
-//! setup of a case (vehicle, workspace, static equilibrium) is small against its run.
+//! setup of a case (vehicle, workspace, static equilibrium) is small against its run: 1 to 2 ms
+//! (200 cases of 0.01 s: 870 per second for BW, 480 for BA, one thread) against about 330 ms
+//! for the 8 s scenario, so sharing a vehicle between cases that change only a stiffness would
+//! save under 1 % and risk a stale placement or equilibrium.
 
 use super::cases::{Case, Shard, SweepPlan};
 use super::row::{CaseOutcome, row};
@@ -122,7 +125,13 @@ fn run_in_memory(case: &Case, vehicle: &Vehicle) -> (crate::run::RunReport, serd
 
 /// [`run_case`], with a panic turned into a failed case.
 fn run_case_guarded(case: &Case, histories: Option<&Path>) -> CaseOutcome {
-    catch_unwind(AssertUnwindSafe(|| run_case(case, histories))).unwrap_or_else(|panic| {
+    guard(|| run_case(case, histories))
+}
+
+/// The last resort against a bug in a run: the worker survives a panic, and the case fails
+/// with its message (errors are values everywhere else).
+fn guard(run: impl FnOnce() -> CaseOutcome) -> CaseOutcome {
+    catch_unwind(AssertUnwindSafe(run)).unwrap_or_else(|panic| {
         let message = panic
             .downcast_ref::<&str>()
             .map(|s| s.to_string())
@@ -200,4 +209,23 @@ pub fn run_sweep(
         wall_s: start.elapsed().as_secs_f64(),
         summary,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_a_failed_case_with_its_message() {
+        let outcome = guard(|| panic!("index {} out of range", 7));
+        assert!(outcome.failed);
+        assert_eq!(outcome.status, "failed: panic: index 7 out of range");
+        assert_eq!(outcome.summary, None);
+        let fine = guard(|| CaseOutcome {
+            status: "ok".into(),
+            failed: false,
+            summary: None,
+        });
+        assert_eq!(fine.status, "ok");
+    }
 }
