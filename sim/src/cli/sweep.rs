@@ -6,7 +6,7 @@ use crate::sweep::{
     BaseSettings, Case, CaseOutcome, GridAxis, Shard, SweepDefinition, SweepOptions, SweepPlan,
     SweepProgress, merge, run_sweep,
 };
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -135,7 +135,7 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
     };
     let bar = Bar::new(args.quiet, &plan.definition.grid);
     let outcome = run_sweep(&plan, &options, &bar).map_err(CliError::failure)?;
-    bar.bar.finish();
+    bar.bar.finish_and_clear();
     if !args.quiet {
         let shard = args.shard.map_or(String::new(), |s| {
             format!(" (shard {s}: {})", outcome.in_shard)
@@ -180,9 +180,16 @@ impl Bar {
         if !quiet && std::io::stderr().is_terminal() {
             bar.set_draw_target(ProgressDrawTarget::stderr());
             let style = ProgressStyle::with_template(
-                "sweep [{bar:40}] {pos}/{len} runs, {msg}, {per_sec}, {eta} left",
+                "sweep [{bar:40}] {pos}/{len} runs, {msg}, {rate}, {eta} left",
             )
-            .map(|s| s.progress_chars("=> "))
+            .map(|s| {
+                s.progress_chars("=> ").with_key(
+                    "rate",
+                    |p: &ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{:.2} runs/s", p.per_sec());
+                    },
+                )
+            })
             .unwrap_or_else(|_| ProgressStyle::default_bar());
             bar.set_style(style);
         }
