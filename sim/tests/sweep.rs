@@ -191,6 +191,42 @@ fn rows_equal_single_runs_of_the_same_cases() {
             }
         }
     }
+    // And the row of case 1 equals the summary.json of the `tram run` command of its case.
+    let single = out_dir("rows-tram-run");
+    let o = tram(&[
+        "run",
+        "--model",
+        "bw",
+        "--speed",
+        "8",
+        "--duration",
+        "1.6",
+        "--output-step",
+        "0.01",
+        "--quiet",
+        "--out",
+        s(&single),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(single.join("bw/summary.json")).unwrap())
+            .unwrap();
+    for (column, path) in figure_columns() {
+        if TIMING_COLUMNS.contains(&column.as_str()) {
+            continue;
+        }
+        let value = path
+            .iter()
+            .fold(summary.clone(), |v, k| v[k.as_str()].clone());
+        let (a, b) = (&rows[&1][&column], cell(&value));
+        if a != &b {
+            let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs(),
+                "tram run: {column}: {a} {b}"
+            );
+        }
+    }
     // A sweep without histories gives the same rows, and keeps no runs/.
     let plain = out_dir("rows-plain");
     sweep_in(
@@ -371,7 +407,7 @@ fn an_interrupted_sweep_resumes_to_the_same_rows() {
 #[test]
 fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
     let dir = out_dir("failing");
-    let o = tram(&[
+    let args = [
         "sweep",
         "--out",
         s(&dir),
@@ -383,7 +419,8 @@ fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
         "0.3",
         "--output-step",
         "0.01",
-    ]);
+    ];
+    let o = tram(&args);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("1 of 3 runs failed"), "{err}");
@@ -403,6 +440,16 @@ fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
         let load: f64 = rows[&id]["fl_n_tread_peak"].parse().unwrap();
         assert!(load > 1e4, "case {id}: wheel load {load}");
     }
+    // Started again: nothing runs (the failed row is a finished case), and the exit code
+    // still says the sweep has a failed run.
+    let o = tram(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 of 3 runs failed"), "{err}");
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("0 run (0 failed), 3 done before (1 failed)")
+    );
+    assert_eq!(read_summary(&dir).1, rows);
 }
 
 /// Unknown names and values out of range are input errors (exit 2) before anything runs: not

@@ -146,20 +146,22 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
             0.0
         };
         println!(
-            "{} cases{shard}: {} run ({} failed), {} done before; {:.1} s, {rate:.2} runs/s; summary: {}",
+            "{} cases{shard}: {} run ({} failed), {} done before ({} failed); {:.1} s, {rate:.2} runs/s; summary: {}",
             outcome.cases,
             outcome.ran,
             outcome.failed,
             outcome.skipped,
+            outcome.failed_before,
             outcome.wall_s,
             outcome.summary.display()
         );
     }
-    if outcome.failed > 0 {
+    // Failed rows kept from an earlier start count too: the folder's sweep is not clean.
+    let failed = outcome.failed + outcome.failed_before;
+    if failed > 0 {
         return Err(CliError::failure(format!(
-            "{} of {} runs failed; their rows in {} say why",
-            outcome.failed,
-            outcome.ran,
+            "{failed} of {} runs failed; their rows in {} say why",
+            outcome.in_shard,
             outcome.summary.display()
         )));
     }

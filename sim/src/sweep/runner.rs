@@ -52,7 +52,9 @@ pub struct SweepOutcome {
     /// Finished before (rows kept from an earlier, interrupted start).
     pub skipped: usize,
     pub ran: usize,
+    /// Of the runs of this start, and of the rows kept from before.
     pub failed: usize,
+    pub failed_before: usize,
     pub wall_s: f64,
     pub summary: PathBuf,
 }
@@ -165,7 +167,9 @@ pub fn run_sweep(
         .build()
         .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
     let file = SummaryFile::open(&options.out, &plan.definition, options.shard)?;
+    // A shard's folder holds only its own rows, so all the rows found count.
     let done = file.finished();
+    let failed_before = file.failed();
     let in_shard: Vec<&Case> = plan
         .cases
         .iter()
@@ -206,6 +210,7 @@ pub fn run_sweep(
         skipped: in_shard.len() - pending.len(),
         ran: pending.len(),
         failed: failed.into_inner(),
+        failed_before,
         wall_s: start.elapsed().as_secs_f64(),
         summary,
     })

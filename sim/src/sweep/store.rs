@@ -3,7 +3,7 @@
 //! merge of shard folders.
 
 use super::cases::{Shard, SweepDefinition};
-use super::row::{header, row_id};
+use super::row::{header, row_id, split};
 use crate::output::write_atomically;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
@@ -53,6 +53,8 @@ pub struct SummaryFile {
     path: PathBuf,
     file: Mutex<File>,
     header: String,
+    /// The index of the `status` cell in a row.
+    status_column: usize,
     /// Rows by case id (those found at opening and those appended since).
     rows: Mutex<BTreeMap<usize, String>>,
 }
@@ -109,6 +111,7 @@ impl SummaryFile {
             path,
             file: Mutex::new(file),
             header,
+            status_column: 2 + definition.grid.len(),
             rows: Mutex::new(rows),
         })
     }
@@ -116,6 +119,18 @@ impl SummaryFile {
     /// The ids of the rows present.
     pub fn finished(&self) -> Vec<usize> {
         self.rows.lock().expect("rows").keys().copied().collect()
+    }
+
+    /// How many of the rows present say their run failed.
+    pub fn failed(&self) -> usize {
+        let rows = self.rows.lock().unwrap_or_else(|p| p.into_inner());
+        rows.values()
+            .filter(|r| {
+                split(r)
+                    .get(self.status_column)
+                    .is_some_and(|s| s.starts_with("failed"))
+            })
+            .count()
     }
 
     /// Appends one row: a single write of the whole line, flushed, under the lock.
@@ -304,11 +319,22 @@ mod tests {
         drop(f);
         let file = SummaryFile::open(&d, &def, None).unwrap();
         assert_eq!(file.finished(), [2]);
+        assert_eq!(file.failed(), 0);
+        file.append(1, "1,bw,7,\"failed at t = 0 s: a, b\"".into())
+            .unwrap();
+        assert_eq!(file.failed(), 1);
         file.append(0, "0,bw,6,ok".into()).unwrap();
         file.finish().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(&lines[1..], ["0,bw,6,ok", "2,bw,8,ok"]);
+        assert_eq!(
+            &lines[1..],
+            [
+                "0,bw,6,ok",
+                "1,bw,7,\"failed at t = 0 s: a, b\"",
+                "2,bw,8,ok"
+            ]
+        );
         let e = SummaryFile::open(&d, &definition("6,7"), None)
             .err()
             .unwrap();
