@@ -63,15 +63,15 @@ fn without_timing(
 }
 
 fn definition(models: &[&str], grid: &[&str], duration: f64) -> SweepDefinition {
-    SweepDefinition {
-        models: models.iter().map(|m| m.to_string()).collect(),
-        grid: grid.iter().map(|g| GridAxis::parse(g).unwrap()).collect(),
-        base: BaseSettings {
+    SweepDefinition::grid(
+        models.iter().map(|m| m.to_string()).collect(),
+        grid.iter().map(|g| GridAxis::parse(g).unwrap()).collect(),
+        BaseSettings {
             duration: Some(duration),
             output_step: Some(0.01),
             ..Default::default()
         },
-    }
+    )
 }
 
 fn sweep_in(dir: &Path, definition: SweepDefinition, jobs: usize, histories: bool) {

@@ -38,6 +38,14 @@ pub struct MergeArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct SweepRunArgs {
+    /// A sweep file (TOML: models, fixed settings, grid, cases, samples; docs/sweep.md)
+    /// instead of the flags that define a sweep. --out, --jobs, --shard, --histories and
+    /// --quiet still apply (--out and --jobs over the file's).
+    #[arg(value_name = "FILE.toml", conflicts_with_all = [
+        "model", "grid", "duration", "speed", "radius", "curve", "set", "output_step",
+        "integrator", "rtol", "atol",
+    ])]
+    pub file: Option<PathBuf>,
     /// Bogies: bw, bi, ba, or all (comma-separated or repeated).
     #[arg(long, value_delimiter = ',', default_value = "all")]
     pub model: Vec<String>,
@@ -47,9 +55,10 @@ pub struct SweepRunArgs {
     /// cases are their Cartesian product, times the models).
     #[arg(long = "grid", value_name = "NAME=V1,V2,...", value_parser = GridAxis::parse)]
     pub grid: Vec<GridAxis>,
-    /// The sweep's folder: summary.csv, sweep.json (and runs/<id>/ with --histories).
-    #[arg(long, default_value = "sweep")]
-    pub out: PathBuf,
+    /// The sweep's folder: summary.csv, sweep.json (and runs/<id>/ with --histories);
+    /// default: the sweep file's `out`, or `sweep`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -108,10 +117,39 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
 }
 
 fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
-    let definition = SweepDefinition {
-        models: args.model.clone(),
-        grid: args.grid.clone(),
-        base: BaseSettings {
+    let (definition, out, jobs, histories) = match &args.file {
+        Some(path) => {
+            let file = crate::sweep::file::read(path)
+                .map_err(|d| CliError::diagnostics(d.to_string()))?;
+            (
+                file.definition,
+                args.out.clone().or(file.out),
+                args.jobs.or(file.jobs),
+                args.histories || file.histories,
+            )
+        }
+        None => (flag_definition(args), args.out.clone(), args.jobs, args.histories),
+    };
+    let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
+    if jobs == Some(0) {
+        return Err(CliError::input("--jobs must be at least 1"));
+    }
+    let plan = SweepPlan::new(definition).map_err(CliError::input)?;
+    let options = SweepOptions {
+        out,
+        jobs,
+        shard: args.shard,
+        histories,
+    };
+    run_and_report(args, &plan, &options)
+}
+
+/// The sweep the flags define.
+fn flag_definition(args: &SweepRunArgs) -> SweepDefinition {
+    SweepDefinition::grid(
+        args.model.clone(),
+        args.grid.clone(),
+        BaseSettings {
             duration: args.duration,
             speed: args.speed,
             radius: args.radius,
@@ -122,19 +160,16 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
             rtol: args.rtol,
             atol: args.atol,
         },
-    };
-    if args.jobs == Some(0) {
-        return Err(CliError::input("--jobs must be at least 1"));
-    }
-    let plan = SweepPlan::new(definition).map_err(CliError::input)?;
-    let options = SweepOptions {
-        out: args.out.clone(),
-        jobs: args.jobs,
-        shard: args.shard,
-        histories: args.histories,
-    };
-    let bar = Bar::new(args.quiet, &plan.definition.grid);
-    let outcome = run_sweep(&plan, &options, &bar).map_err(CliError::failure)?;
+    )
+}
+
+fn run_and_report(
+    args: &SweepRunArgs,
+    plan: &SweepPlan,
+    options: &SweepOptions,
+) -> Result<(), CliError> {
+    let bar = Bar::new(args.quiet, plan.definition.columns());
+    let outcome = run_sweep(plan, options, &bar).map_err(CliError::failure)?;
     bar.bar.finish_and_clear();
     if !args.quiet {
         let shard = args.shard.map_or(String::new(), |s| {
@@ -172,12 +207,12 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
 /// when stderr is not a terminal or with --quiet.
 struct Bar {
     bar: ProgressBar,
-    grid: Vec<GridAxis>,
+    columns: Vec<String>,
     failed: AtomicUsize,
 }
 
 impl Bar {
-    fn new(quiet: bool, grid: &[GridAxis]) -> Bar {
+    fn new(quiet: bool, columns: Vec<String>) -> Bar {
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::hidden());
         if !quiet && std::io::stderr().is_terminal() {
             bar.set_draw_target(ProgressDrawTarget::stderr());
@@ -198,7 +233,7 @@ impl Bar {
         bar.set_message("0 failed");
         Bar {
             bar,
-            grid: grid.to_vec(),
+            columns,
             failed: AtomicUsize::new(0),
         }
     }
@@ -221,7 +256,7 @@ impl SweepProgress for Bar {
                 eprintln!(
                     "case {} ({}): {}",
                     case.id,
-                    case.describe(&self.grid),
+                    case.describe(&self.columns),
                     outcome.status
                 )
             });

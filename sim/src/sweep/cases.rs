@@ -7,7 +7,7 @@ use std::fmt;
 
 /// Grid names that set a field of the scenario request (the others go through `--set`:
 /// the models' runtime parameters and the scenario's friction and rail parameters).
-const REQUEST_FIELDS: &[&str] = &[
+pub(crate) const REQUEST_FIELDS: &[&str] = &[
     "speed",
     "radius",
     "curve",
@@ -58,30 +58,72 @@ pub struct BaseSettings {
     pub atol: Option<f64>,
 }
 
+/// A list of points over some names, multiplied with the grid like one more axis: a sweep
+/// file's explicit cases, or its random or Latin-hypercube samples (`sweep::file`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseList {
+    /// Where the points come from, for the record: `cases`, or `lhs count=.. seed=..`.
+    pub origin: String,
+    pub names: Vec<String>,
+    /// One value per name and point, as text; empty where a case leaves the name at its
+    /// fixed or default value.
+    pub points: Vec<Vec<String>>,
+}
+
 /// What defines a sweep (stored as `sweep.json`; a resume must match it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepDefinition {
     /// Bogie names, resolved (`all` expanded) by [`SweepPlan::new`].
     pub models: Vec<String>,
     pub grid: Vec<GridAxis>,
+    /// After the grid axes, as more axes. Left out of `sweep.json` when there are none, so
+    /// that a sweep of flags is stored as before (and equals the same sweep from a file).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lists: Vec<CaseList>,
     pub base: BaseSettings,
 }
 
 impl SweepDefinition {
-    /// The number of cases: models times the product of the axes' lengths.
-    pub fn case_count(&self) -> usize {
-        self.models.len() * self.grid.iter().map(|a| a.values.len()).product::<usize>()
+    /// A sweep of the models over a grid (what the flags give).
+    pub fn grid(models: Vec<String>, grid: Vec<GridAxis>, base: BaseSettings) -> SweepDefinition {
+        SweepDefinition {
+            models,
+            grid,
+            lists: Vec::new(),
+            base,
+        }
     }
 
-    /// The model and the grid values of case `id`: the models vary slowest, then the axes in
-    /// their order, the last fastest.
+    /// The swept names, one column of `summary.csv` each: the grid axes', then the lists'.
+    pub fn columns(&self) -> Vec<String> {
+        let axes = self.grid.iter().map(|a| a.name.clone());
+        axes.chain(self.lists.iter().flat_map(|l| l.names.iter().cloned()))
+            .collect()
+    }
+
+    /// The number of cases: models times the product of the axes' and the lists' lengths.
+    pub fn case_count(&self) -> usize {
+        self.models.len()
+            * self.grid.iter().map(|a| a.values.len()).product::<usize>()
+            * self.lists.iter().map(|l| l.points.len()).product::<usize>()
+    }
+
+    /// The model and the swept values of case `id` (one per column, empty where a list's
+    /// case leaves a name alone): the models vary slowest, then the axes in their order, then
+    /// the lists, the last fastest.
     pub fn case_values(&self, id: usize) -> (&str, Vec<&str>) {
         let mut rest = id;
+        let mut points: Vec<&[String]> = Vec::with_capacity(self.lists.len());
+        for list in self.lists.iter().rev() {
+            points.push(&list.points[rest % list.points.len()]);
+            rest /= list.points.len();
+        }
         let mut values = vec![""; self.grid.len()];
         for (slot, axis) in values.iter_mut().zip(&self.grid).rev() {
             *slot = &axis.values[rest % axis.values.len()];
             rest /= axis.values.len();
         }
+        values.extend(points.iter().rev().flat_map(|p| p.iter().map(String::as_str)));
         (&self.models[rest], values)
     }
 
@@ -103,8 +145,11 @@ impl SweepDefinition {
             rtol: b.rtol,
             atol: b.atol,
         };
-        for (axis, value) in self.grid.iter().zip(values) {
-            let name = axis.name.as_str();
+        for (name, value) in self.columns().iter().zip(values) {
+            let name = name.as_str();
+            if value.is_empty() {
+                continue;
+            }
             if TEXT_FIELDS.contains(&name) {
                 let text = Some(value.to_string());
                 match name {
@@ -134,12 +179,13 @@ impl SweepDefinition {
     fn problems(&self) -> Vec<String> {
         let mut problems = Vec::new();
         let b = &self.base;
-        for (i, axis) in self.grid.iter().enumerate() {
-            let name = axis.name.as_str();
+        let columns = self.columns();
+        for (i, name) in columns.iter().enumerate() {
+            let name = name.as_str();
             if name == "model" {
                 problems.push("--grid model: give the models with --model".to_string());
             }
-            if self.grid[..i].iter().any(|a| a.name == name) {
+            if columns[..i].iter().any(|n| n == name) {
                 problems.push(format!("--grid {name} is given twice"));
             }
             let fixed = match name {
@@ -163,10 +209,20 @@ impl SweepDefinition {
                     }
                 ));
             }
+        }
+        for axis in &self.grid {
             for (j, v) in axis.values.iter().enumerate() {
                 if axis.values[..j].contains(v) {
-                    problems.push(format!("--grid {name}: the value {v} is given twice"));
+                    problems.push(format!("--grid {}: the value {v} is given twice", axis.name));
                 }
+            }
+        }
+        for list in &self.lists {
+            if list.points.is_empty() {
+                problems.push(format!("{}: no cases", list.origin));
+            }
+            if list.points.iter().any(|p| p.len() != list.names.len()) {
+                problems.push(format!("{}: a case without a value per name", list.origin));
             }
         }
         problems
@@ -179,24 +235,26 @@ pub struct Case {
     /// Its index in the full case list (stable: the same definition gives the same ids).
     pub id: usize,
     pub model: &'static str,
-    /// The grid values, one per axis, as written.
+    /// The swept values, one per column ([`SweepDefinition::columns`]), as written.
     pub values: Vec<String>,
     /// Resolved, with this case's model only.
     pub scenario: Scenario,
 }
 
 impl Case {
-    /// `bw speed=7 k_sec_lat=1e6`, for messages.
-    pub fn describe(&self, grid: &[GridAxis]) -> String {
+    /// `bw speed=7 k_sec_lat=1e6`, for messages (`columns`: the definition's).
+    pub fn describe(&self, columns: &[String]) -> String {
         let values: Vec<&str> = self.values.iter().map(String::as_str).collect();
-        describe(self.model, grid, &values)
+        describe(self.model, columns, &values)
     }
 }
 
-fn describe(model: &str, grid: &[GridAxis], values: &[&str]) -> String {
+fn describe(model: &str, columns: &[String], values: &[&str]) -> String {
     let mut text = model.to_string();
-    for (axis, v) in grid.iter().zip(values) {
-        text.push_str(&format!(" {}={v}", axis.name));
+    for (name, v) in columns.iter().zip(values) {
+        if !v.is_empty() {
+            text.push_str(&format!(" {name}={v}"));
+        }
     }
     text
 }
@@ -223,6 +281,7 @@ impl SweepPlan {
             return Err(problems.join("\n"));
         }
         let count = definition.case_count();
+        let columns = definition.columns();
         let mut cases = Vec::with_capacity(count);
         for id in 0..count {
             let (model, values) = definition.case_values(id);
@@ -257,7 +316,7 @@ impl SweepPlan {
                         if !problems.iter().any(|p: &String| p.ends_with(line)) {
                             problems.push(format!(
                                 "case {id} ({}): {line}",
-                                describe(model, &definition.grid, &values)
+                                describe(model, &columns, &values)
                             ));
                         }
                     }
@@ -308,11 +367,11 @@ mod tests {
     use super::*;
 
     fn definition(models: &[&str], grid: &[&str]) -> SweepDefinition {
-        SweepDefinition {
-            models: models.iter().map(|m| m.to_string()).collect(),
-            grid: grid.iter().map(|g| GridAxis::parse(g).unwrap()).collect(),
-            base: BaseSettings::default(),
-        }
+        SweepDefinition::grid(
+            models.iter().map(|m| m.to_string()).collect(),
+            grid.iter().map(|g| GridAxis::parse(g).unwrap()).collect(),
+            BaseSettings::default(),
+        )
     }
 
     #[test]

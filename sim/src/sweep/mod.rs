@@ -7,11 +7,13 @@
 //! ends); with histories, `runs/<id>/` as `tram run` writes them.
 
 mod cases;
+pub mod file;
 mod row;
 mod runner;
+pub mod sample;
 mod store;
 
-pub use cases::{BaseSettings, Case, GridAxis, Shard, SweepDefinition, SweepPlan};
+pub use cases::{BaseSettings, Case, CaseList, GridAxis, Shard, SweepDefinition, SweepPlan};
 pub use row::{CaseOutcome, TIMING_COLUMNS, WHEELS, figure_columns, header, row, split};
 pub use runner::{SweepOptions, SweepOutcome, SweepProgress, run_case, run_sweep};
 pub use store::{Merged, SUMMARY_FILE, SWEEP_FILE, SummaryFile, merge, read_sweep_json};

@@ -2,7 +2,7 @@
 //! figures of the run's summary (the same values as its `summary.json`). Numbers are written
 //! in Rust's shortest round-trip form, so a row reads back to exactly the summary's values.
 
-use super::cases::{Case, GridAxis};
+use super::cases::Case;
 use serde_json::Value;
 
 /// The wheels of every bogie (`sim::vehicle::layout`).
@@ -69,9 +69,9 @@ pub fn figure_columns() -> Vec<(String, Vec<String>)> {
 pub const TIMING_COLUMNS: [&str; 2] = ["wall_s", "realtime_factor"];
 
 /// The header line (without its newline).
-pub fn header(grid: &[GridAxis]) -> String {
+pub fn header(columns: &[String]) -> String {
     let mut cells = vec!["id".to_string(), "model".to_string()];
-    cells.extend(grid.iter().map(|a| a.name.clone()));
+    cells.extend(columns.iter().cloned());
     cells.push("status".to_string());
     cells.extend(figure_columns().into_iter().map(|c| c.0));
     cells.join(",")

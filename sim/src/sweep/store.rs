@@ -95,7 +95,7 @@ impl SummaryFile {
             write_atomically(&sweep_path, description.as_bytes())
                 .map_err(|e| cannot("write", &sweep_path, e))?;
         }
-        let header = header(&definition.grid);
+        let header = header(&definition.columns());
         let rows = if path.exists() {
             read_rows(&path, &header, definition.case_count(), true)?
         } else {
@@ -111,7 +111,7 @@ impl SummaryFile {
             path,
             file: Mutex::new(file),
             header,
-            status_column: 2 + definition.grid.len(),
+            status_column: 2 + definition.columns().len(),
             rows: Mutex::new(rows),
         })
     }
@@ -223,7 +223,7 @@ pub struct Merged {
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
     let first = dirs.first().ok_or("merge needs at least one folder")?;
     let (definition, _, _) = read_sweep_json(first)?;
-    let header = header(&definition.grid);
+    let header = header(&definition.columns());
     let cases = definition.case_count();
     let mut rows: BTreeMap<usize, (String, &Path)> = BTreeMap::new();
     let mut doubled = Vec::new();
@@ -297,11 +297,11 @@ mod tests {
     }
 
     fn definition(values: &str) -> SweepDefinition {
-        SweepDefinition {
-            models: vec!["bw".into()],
-            grid: vec![GridAxis::parse(&format!("speed={values}")).unwrap()],
-            base: BaseSettings::default(),
-        }
+        SweepDefinition::grid(
+            vec!["bw".into()],
+            vec![GridAxis::parse(&format!("speed={values}")).unwrap()],
+            BaseSettings::default(),
+        )
     }
 
     /// A file cut in the middle of a row keeps its complete rows; a resume cuts the partial

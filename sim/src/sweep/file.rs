@@ -1,0 +1,533 @@
+//! The sweep file (`tram sweep FILE.toml`, docs/sweep.md): what the flags say (models, grid
+//! axes, fixed settings, out, jobs), plus an explicit list of cases and random or
+//! Latin-hypercube samples. Read in two stages, as the model specs are: TOML into raw types
+//! that keep every value's span, then checked name by name and value by value, so that an
+//! error points at file:line:column. Every name and value is checked exactly as the same flag
+//! would be (by resolving it into a scenario), so a file and its flags cannot disagree.
+
+use super::cases::{BaseSettings, CaseList, GridAxis, REQUEST_FIELDS, SweepDefinition, SweepPlan};
+use super::sample::{SampleMethod, sample};
+use crate::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
+use model_spec::diagnostic::{Diagnostic, Diagnostics, hint, position};
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::Deserialize;
+use serde_spanned::Spanned;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// A sweep file, read and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepFile {
+    pub definition: SweepDefinition,
+    /// The sweep's folder (relative to the working directory, as `--out`).
+    pub out: Option<PathBuf>,
+    pub jobs: Option<usize>,
+    pub histories: bool,
+}
+
+/// Reads and checks a sweep file.
+pub fn read(path: &Path) -> Result<SweepFile, Diagnostics> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Diagnostics(vec![Diagnostic {
+            file: name.clone(),
+            line: 0,
+            column: 0,
+            message: format!("cannot read the sweep file: {e}"),
+            help: None,
+            source_line: None,
+            width: 1,
+        }])
+    })?;
+    parse(&name, &text)
+}
+
+/// Checks a sweep file's text (`name` is the file's, for the messages).
+pub fn parse(name: &str, text: &str) -> Result<SweepFile, Diagnostics> {
+    let mut errors = Errors {
+        file: name,
+        text,
+        list: Vec::new(),
+    };
+    let raw: RawFile = match toml::from_str(text) {
+        Ok(raw) => raw,
+        Err(e) => {
+            let span = e.span().unwrap_or(text.len()..text.len());
+            errors.at(span, e.message().trim_end().to_string(), None);
+            return Err(errors.finish());
+        }
+    };
+    let file = check(raw, &mut errors);
+    if errors.list.is_empty() {
+        Ok(file.expect("no errors, so a file"))
+    } else {
+        Err(errors.finish())
+    }
+}
+
+// ---- the raw file: TOML with spans ------------------------------------------------------
+
+/// A table whose keys keep their spans (ordered back into file order by [`in_file_order`]).
+type Table<T> = BTreeMap<Spanned<String>, T>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    models: Option<Spanned<Models>>,
+    out: Option<Spanned<String>>,
+    jobs: Option<Spanned<i64>>,
+    #[serde(default)]
+    histories: bool,
+    #[serde(default)]
+    fixed: Table<Spanned<Scalar>>,
+    #[serde(default)]
+    grid: Table<Spanned<Vec<Spanned<Scalar>>>>,
+    #[serde(default)]
+    case: Vec<Spanned<Table<Spanned<Scalar>>>>,
+    sample: Option<Spanned<RawSample>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSample {
+    method: Spanned<String>,
+    count: Spanned<i64>,
+    seed: Spanned<i64>,
+    parameters: Table<Spanned<Vec<Spanned<f64>>>>,
+}
+
+/// `models = "bw,bi"` or `models = ["bw", "bi"]`.
+struct Models(Vec<String>);
+
+impl<'de> Deserialize<'de> for Models {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Models, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Models;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("model names: \"bw,bi\" or [\"bw\", \"bi\"] (or \"all\")")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Models, E> {
+                Ok(Models(v.split(',').map(|m| m.trim().to_string()).collect()))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Models, A::Error> {
+                let mut models = Vec::new();
+                while let Some(m) = seq.next_element::<String>()? {
+                    models.push(m);
+                }
+                Ok(Models(models))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A setting's value: a number or a word (`curve = "left"`), kept as the text a flag would
+/// have (an integer as written, a float in shortest round-trip form, `inf` as `inf`).
+struct Scalar {
+    text: String,
+    number: Option<f64>,
+}
+
+impl<'de> Deserialize<'de> for Scalar {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Scalar, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Scalar;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or a word")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Scalar, E> {
+                Ok(Scalar {
+                    text: v.to_string(),
+                    number: Some(v as f64),
+                })
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Scalar, E> {
+                Ok(Scalar {
+                    text: v.to_string(),
+                    number: Some(v as f64),
+                })
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Scalar, E> {
+                Ok(Scalar {
+                    text: v.to_string(),
+                    number: Some(v),
+                })
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Scalar, E> {
+                Ok(Scalar {
+                    text: v.trim().to_string(),
+                    number: v.trim().parse().ok(),
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A table's entries in the order they stand in the file (the order of axes and columns).
+fn in_file_order<T>(table: Table<T>) -> Vec<(Spanned<String>, T)> {
+    let mut entries: Vec<_> = table.into_iter().collect();
+    entries.sort_by_key(|(k, _)| k.span().start);
+    entries
+}
+
+// ---- checking ---------------------------------------------------------------------------
+
+struct Errors<'a> {
+    file: &'a str,
+    text: &'a str,
+    list: Vec<Diagnostic>,
+}
+
+impl Errors<'_> {
+    fn at(&mut self, span: Range<usize>, message: String, help: Option<String>) {
+        let (line, column, source_line, width) = position(self.text, span);
+        self.list.push(Diagnostic {
+            file: self.file.to_string(),
+            line,
+            column,
+            message,
+            help,
+            source_line,
+            width,
+        });
+    }
+
+    fn finish(self) -> Diagnostics {
+        Diagnostics(self.list)
+    }
+}
+
+/// Where a swept or fixed name was given, to refuse a name given twice.
+struct Given {
+    name: String,
+    span: Range<usize>,
+    place: &'static str,
+}
+
+fn check(raw: RawFile, errors: &mut Errors) -> Option<SweepFile> {
+    let (names, span) = match &raw.models {
+        Some(m) => (m.get_ref().0.clone(), m.span()),
+        None => (vec!["all".to_string()], 0..0),
+    };
+    let models: Vec<String> = match Scenario::resolve(&ScenarioRequest {
+        models: names,
+        ..Default::default()
+    }) {
+        Ok(s) => s.models.iter().map(|l| l.model.to_string()).collect(),
+        Err(e) => {
+            errors.at(span, flagless(&e), None);
+            return None;
+        }
+    };
+    let known = known_names(&models);
+    let mut given: Vec<Given> = Vec::new();
+    let mut name_ok = |key: &Spanned<String>, place: &'static str, errors: &mut Errors| {
+        let name = key.get_ref();
+        if let Some(first) = given.iter().find(|g| &g.name == name) {
+            let (line, column, _, _) = position(errors.text, first.span.clone());
+            errors.at(
+                key.span(),
+                format!(
+                    "{name} is given twice: in {place} and in {} (line {line}, column {column})",
+                    first.place
+                ),
+                None,
+            );
+            return false;
+        }
+        given.push(Given {
+            name: name.clone(),
+            span: key.span(),
+            place,
+        });
+        if name == "model" {
+            errors.at(key.span(), "the models go in `models = [...]`".into(), None);
+            return false;
+        }
+        if !known.iter().any(|k| k == name) {
+            errors.at(
+                key.span(),
+                format!(
+                    "`{name}` is not a runtime parameter of {} nor a scenario setting",
+                    models.join(", ")
+                ),
+                hint(name, known.iter().map(String::as_str))
+                    .or_else(|| Some("`tram models --parameters` lists them".into())),
+            );
+            return false;
+        }
+        true
+    };
+    // A value is checked as that one value of a grid axis: the same checks, the same words.
+    let value_ok = |name: &str, value: &Spanned<Scalar>, errors: &mut Errors| -> bool {
+        match check_value(&models, name, &value.get_ref().text) {
+            Ok(()) => true,
+            Err(e) => {
+                errors.at(value.span(), e, None);
+                false
+            }
+        }
+    };
+
+    let mut base = BaseSettings::default();
+    for (key, value) in in_file_order(raw.fixed) {
+        if !name_ok(&key, "[fixed]", errors) || !value_ok(key.get_ref(), &value, errors) {
+            continue;
+        }
+        let v = value.into_inner();
+        let number = v.number.unwrap_or(f64::NAN);
+        match key.get_ref().as_str() {
+            "duration" => base.duration = Some(number),
+            "speed" => base.speed = Some(number),
+            "radius" => base.radius = Some(number),
+            "curve" => base.curve = Some(v.text),
+            "output_step" => base.output_step = Some(number),
+            "integrator" => base.integrator = Some(v.text),
+            "rtol" => base.rtol = Some(number),
+            "atol" => base.atol = Some(number),
+            name => base.set.push((name.to_string(), number)),
+        }
+    }
+
+    let mut grid = Vec::new();
+    for (key, values) in in_file_order(raw.grid) {
+        if !name_ok(&key, "[grid]", errors) {
+            continue;
+        }
+        let name = key.into_inner();
+        if values.get_ref().is_empty() {
+            errors.at(values.span(), format!("{name}: no values"), None);
+            continue;
+        }
+        let mut texts: Vec<String> = Vec::new();
+        for v in values.into_inner() {
+            if !value_ok(&name, &v, errors) {
+                continue;
+            }
+            let text = &v.get_ref().text;
+            if texts.contains(text) {
+                errors.at(v.span(), format!("{name}: the value {text} is given twice"), None);
+            }
+            texts.push(text.clone());
+        }
+        grid.push(GridAxis { name, values: texts });
+    }
+
+    let mut lists = Vec::new();
+    if !raw.case.is_empty() {
+        lists.push(case_list(raw.case, &mut name_ok, &value_ok, errors));
+    }
+    if let Some(s) = raw.sample {
+        if let Some(list) = sample_list(s, &models, &mut name_ok, errors) {
+            lists.push(list);
+        }
+    }
+
+    let jobs = match raw.jobs {
+        Some(j) if *j.get_ref() < 1 => {
+            errors.at(j.span(), "jobs must be at least 1".into(), None);
+            None
+        }
+        Some(j) => Some(*j.get_ref() as usize),
+        None => None,
+    };
+    let definition = SweepDefinition {
+        models,
+        grid,
+        lists,
+        base,
+    };
+    if !errors.list.is_empty() {
+        return None;
+    }
+    // What only the whole sweep can show (each value was fine alone): said without a place.
+    if let Err(e) = SweepPlan::new(definition.clone()) {
+        errors.at(0..0, flagless(&e), None);
+        return None;
+    }
+    Some(SweepFile {
+        definition,
+        out: raw.out.map(|o| PathBuf::from(o.into_inner())),
+        jobs,
+        histories: raw.histories,
+    })
+}
+
+/// `[[case]]` tables: one point each; a name a case leaves out keeps its fixed or default
+/// value there (an empty cell in `summary.csv`).
+fn case_list(
+    cases: Vec<Spanned<Table<Spanned<Scalar>>>>,
+    name_ok: &mut impl FnMut(&Spanned<String>, &'static str, &mut Errors) -> bool,
+    value_ok: &impl Fn(&str, &Spanned<Scalar>, &mut Errors) -> bool,
+    errors: &mut Errors,
+) -> CaseList {
+    let mut names: Vec<String> = Vec::new();
+    let mut refused: Vec<String> = Vec::new();
+    let mut points: Vec<Vec<(String, String)>> = Vec::new();
+    for case in cases {
+        let span = case.span();
+        let entries = in_file_order(case.into_inner());
+        if entries.is_empty() {
+            errors.at(span, "a [[case]] without settings".into(), None);
+        }
+        let mut point = Vec::new();
+        for (key, value) in entries {
+            let name = key.get_ref().clone();
+            if refused.contains(&name) {
+                continue;
+            }
+            if !names.contains(&name) {
+                if !name_ok(&key, "[[case]]", errors) {
+                    refused.push(name);
+                    continue;
+                }
+                names.push(name.clone());
+            }
+            if value_ok(&name, &value, errors) {
+                point.push((name, value.into_inner().text));
+            }
+        }
+        points.push(point);
+    }
+    let points = points
+        .into_iter()
+        .map(|p| {
+            names
+                .iter()
+                .map(|n| p.iter().find(|(m, _)| m == n).map_or(String::new(), |(_, v)| v.clone()))
+                .collect()
+        })
+        .collect();
+    CaseList {
+        origin: "cases".to_string(),
+        names,
+        points,
+    }
+}
+
+/// `[sample]`: `count` points of the named parameters over their `[min, max]`.
+fn sample_list(
+    raw: Spanned<RawSample>,
+    models: &[String],
+    name_ok: &mut impl FnMut(&Spanned<String>, &'static str, &mut Errors) -> bool,
+    errors: &mut Errors,
+) -> Option<CaseList> {
+    let span = raw.span();
+    let s = raw.into_inner();
+    let method = SampleMethod::parse(s.method.get_ref());
+    if method.is_none() {
+        errors.at(
+            s.method.span(),
+            format!("method `{}`: `lhs` (Latin hypercube) or `random`", s.method.get_ref()),
+            None,
+        );
+    }
+    let count = *s.count.get_ref();
+    if !(1..=1_000_000).contains(&count) {
+        errors.at(s.count.span(), format!("count must lie in 1..=1000000, got {count}"), None);
+    }
+    let seed = *s.seed.get_ref();
+    if seed < 0 {
+        errors.at(s.seed.span(), format!("seed must not be negative, got {seed}"), None);
+    }
+    let entries = in_file_order(s.parameters);
+    if entries.is_empty() {
+        errors.at(span, "[sample.parameters] names no parameter".into(), None);
+    }
+    let mut names = Vec::new();
+    let mut ranges = Vec::new();
+    for (key, range) in entries {
+        if !name_ok(&key, "[sample.parameters]", errors) {
+            continue;
+        }
+        let name = key.into_inner();
+        let bounds = range.get_ref();
+        let [min, max] = bounds.as_slice() else {
+            errors.at(range.span(), format!("{name}: give [min, max]"), None);
+            continue;
+        };
+        let (lo, hi) = (*min.get_ref(), *max.get_ref());
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            errors.at(range.span(), format!("{name}: [min, max] with min < max, both finite"), None);
+            continue;
+        }
+        // Both ends are checked as values (the ranges of the settings are intervals).
+        let mut fine = true;
+        for end in [min, max] {
+            if let Err(e) = check_value(models, &name, &end.get_ref().to_string()) {
+                errors.at(end.span(), e, None);
+                fine = false;
+            }
+        }
+        if fine {
+            names.push(name);
+            ranges.push((lo, hi));
+        }
+    }
+    let method = method?;
+    if !errors.list.is_empty() {
+        return None;
+    }
+    let points = sample(method, &ranges, count as usize, seed as u64)
+        .into_iter()
+        .map(|p| p.iter().map(|v| v.to_string()).collect())
+        .collect();
+    Some(CaseList {
+        origin: format!("{} count={count} seed={seed}", method.name()),
+        names,
+        points,
+    })
+}
+
+/// Every name a sweep of these models can set or sweep.
+fn known_names(models: &[String]) -> Vec<String> {
+    let mut names: Vec<String> = REQUEST_FIELDS.iter().map(|n| n.to_string()).collect();
+    names.extend(SCENARIO_PARAMETERS.iter().map(|p| p.0.to_string()));
+    for m in models.iter().filter_map(|m| generated::by_name(m)) {
+        for (p, _) in &m.info().parameters {
+            if !names.contains(p) {
+                names.push(p.clone());
+            }
+        }
+    }
+    names
+}
+
+/// Checks one value of a name as `--grid NAME=VALUE` would be checked.
+fn check_value(models: &[String], name: &str, value: &str) -> Result<(), String> {
+    let axis = GridAxis {
+        name: name.to_string(),
+        values: vec![value.to_string()],
+    };
+    let definition = SweepDefinition::grid(models.to_vec(), vec![axis], BaseSettings::default());
+    SweepPlan::new(definition).map(|_| ()).map_err(|e| {
+        let mut lines: Vec<String> = e.lines().map(flagless).collect();
+        lines.dedup();
+        lines.join("; ")
+    })
+}
+
+/// A message of the flags' checks, said of a file: without `case 0 (bw speed=-1): ` and
+/// without the flag's dashes (`--speed must be positive` -> `speed must be positive`).
+fn flagless(message: &str) -> String {
+    message
+        .lines()
+        .map(|line| {
+            let line = match line.strip_prefix("case ") {
+                Some(rest) => rest.split_once("): ").map_or(line, |(_, m)| m),
+                None => line,
+            };
+            let line = line
+                .strip_prefix("--grid ")
+                .or_else(|| line.strip_prefix("--set "))
+                .unwrap_or(line);
+            line.strip_prefix("--").unwrap_or(line).to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
