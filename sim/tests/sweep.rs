@@ -488,3 +488,79 @@ fn bad_grids_are_errors_before_any_run() {
         );
     }
 }
+
+/// `tram sweep FILE.toml` is the sweep of the same flags: the same sweep.json (so either can
+/// resume the other's folder) and the same rows; the file's `out` and `jobs` apply, and
+/// `--out` overrides `out`.
+#[test]
+fn a_sweep_file_runs_the_sweep_of_the_same_flags() {
+    let base = out_dir("file");
+    std::fs::create_dir_all(&base).unwrap();
+    let from_file = base.join("from-file");
+    let toml = base.join("sweep.toml");
+    std::fs::write(
+        &toml,
+        format!(
+            "models = [\"bw\", \"bi\"]\nout = {:?}\njobs = 2\n\n[fixed]\nduration = 0.3\noutput_step = 0.01\n\n[grid]\nspeed = [6, 7]\ntread_friction = [0.3, 0.35]\n",
+            s(&base.join("unused"))
+        ),
+    )
+    .unwrap();
+    let o = tram(&["sweep", s(&toml), "--out", s(&from_file), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !base.join("unused").exists(),
+        "--out overrides the file's out"
+    );
+    let from_flags = base.join("from-flags");
+    let o = tram(&[
+        "sweep",
+        "--model",
+        "bw,bi",
+        "--duration",
+        "0.3",
+        "--output-step",
+        "0.01",
+        "--grid",
+        "speed=6,7",
+        "--grid",
+        "tread_friction=0.3,0.35",
+        "--out",
+        s(&from_flags),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json = |d: &Path| std::fs::read_to_string(d.join("sweep.json")).unwrap();
+    assert_eq!(json(&from_file), json(&from_flags));
+    let (header_file, rows_file) = read_summary(&from_file);
+    let (header_flags, rows_flags) = read_summary(&from_flags);
+    assert_eq!(header_file, header_flags);
+    assert_eq!(rows_file.len(), 8);
+    assert_eq!(without_timing(&rows_file), without_timing(&rows_flags));
+    // A file and definition flags at once are refused.
+    let o = tram(&["sweep", s(&toml), "--grid", "speed=6"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// A bad sweep file is an input error that points at the file, line and column, before any run.
+#[test]
+fn a_bad_sweep_file_is_an_error_at_its_line_and_column() {
+    let base = out_dir("bad-file");
+    std::fs::create_dir_all(&base).unwrap();
+    let toml = base.join("bad.toml");
+    let out = base.join("out");
+    std::fs::write(
+        &toml,
+        format!(
+            "models = [\"bw\"]\nout = {:?}\n[grid]\nspeed = [6, 7]\nk_sec_lat = [1e6, -2e6]\n",
+            s(&out)
+        ),
+    )
+    .unwrap();
+    let o = tram(&["sweep", s(&toml)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let place = format!("{}:5:19: error: k_sec_lat: must not be negative", s(&toml));
+    assert!(err.contains(&place), "{err}");
+    assert!(!out.exists(), "an input error must not start the sweep");
+}

@@ -119,8 +119,8 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
 fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
     let (definition, out, jobs, histories) = match &args.file {
         Some(path) => {
-            let file = crate::sweep::file::read(path)
-                .map_err(|d| CliError::diagnostics(d.to_string()))?;
+            let file =
+                crate::sweep::file::read(path).map_err(|d| CliError::diagnostics(d.to_string()))?;
             (
                 file.definition,
                 args.out.clone().or(file.out),
@@ -128,7 +128,12 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
                 args.histories || file.histories,
             )
         }
-        None => (flag_definition(args), args.out.clone(), args.jobs, args.histories),
+        None => (
+            flag_definition(args),
+            args.out.clone(),
+            args.jobs,
+            args.histories,
+        ),
     };
     let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
     if jobs == Some(0) {

@@ -123,7 +123,12 @@ impl SweepDefinition {
             *slot = &axis.values[rest % axis.values.len()];
             rest /= axis.values.len();
         }
-        values.extend(points.iter().rev().flat_map(|p| p.iter().map(String::as_str)));
+        values.extend(
+            points
+                .iter()
+                .rev()
+                .flat_map(|p| p.iter().map(String::as_str)),
+        );
         (&self.models[rest], values)
     }
 
@@ -213,7 +218,10 @@ impl SweepDefinition {
         for axis in &self.grid {
             for (j, v) in axis.values.iter().enumerate() {
                 if axis.values[..j].contains(v) {
-                    problems.push(format!("--grid {}: the value {v} is given twice", axis.name));
+                    problems.push(format!(
+                        "--grid {}: the value {v} is given twice",
+                        axis.name
+                    ));
                 }
             }
         }

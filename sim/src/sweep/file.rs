@@ -9,8 +9,8 @@ use super::cases::{BaseSettings, CaseList, GridAxis, REQUEST_FIELDS, SweepDefini
 use super::sample::{SampleMethod, sample};
 use crate::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
 use model_spec::diagnostic::{Diagnostic, Diagnostics, hint, position};
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde_spanned::Spanned;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -311,11 +311,18 @@ fn check(raw: RawFile, errors: &mut Errors) -> Option<SweepFile> {
             }
             let text = &v.get_ref().text;
             if texts.contains(text) {
-                errors.at(v.span(), format!("{name}: the value {text} is given twice"), None);
+                errors.at(
+                    v.span(),
+                    format!("{name}: the value {text} is given twice"),
+                    None,
+                );
             }
             texts.push(text.clone());
         }
-        grid.push(GridAxis { name, values: texts });
+        grid.push(GridAxis {
+            name,
+            values: texts,
+        });
     }
 
     let mut lists = Vec::new();
@@ -399,7 +406,11 @@ fn case_list(
         .map(|p| {
             names
                 .iter()
-                .map(|n| p.iter().find(|(m, _)| m == n).map_or(String::new(), |(_, v)| v.clone()))
+                .map(|n| {
+                    p.iter()
+                        .find(|(m, _)| m == n)
+                        .map_or(String::new(), |(_, v)| v.clone())
+                })
                 .collect()
         })
         .collect();
@@ -423,17 +434,28 @@ fn sample_list(
     if method.is_none() {
         errors.at(
             s.method.span(),
-            format!("method `{}`: `lhs` (Latin hypercube) or `random`", s.method.get_ref()),
+            format!(
+                "method `{}`: `lhs` (Latin hypercube) or `random`",
+                s.method.get_ref()
+            ),
             None,
         );
     }
     let count = *s.count.get_ref();
     if !(1..=1_000_000).contains(&count) {
-        errors.at(s.count.span(), format!("count must lie in 1..=1000000, got {count}"), None);
+        errors.at(
+            s.count.span(),
+            format!("count must lie in 1..=1000000, got {count}"),
+            None,
+        );
     }
     let seed = *s.seed.get_ref();
     if seed < 0 {
-        errors.at(s.seed.span(), format!("seed must not be negative, got {seed}"), None);
+        errors.at(
+            s.seed.span(),
+            format!("seed must not be negative, got {seed}"),
+            None,
+        );
     }
     let entries = in_file_order(s.parameters);
     if entries.is_empty() {
@@ -453,7 +475,11 @@ fn sample_list(
         };
         let (lo, hi) = (*min.get_ref(), *max.get_ref());
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            errors.at(range.span(), format!("{name}: [min, max] with min < max, both finite"), None);
+            errors.at(
+                range.span(),
+                format!("{name}: [min, max] with min < max, both finite"),
+                None,
+            );
             continue;
         }
         // Both ends are checked as values (the ranges of the settings are intervals).
@@ -530,4 +556,201 @@ fn flagless(message: &str) -> String {
         })
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::sample::stratum;
+
+    fn file(text: &str) -> SweepFile {
+        parse("test.toml", text).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn error(text: &str) -> String {
+        parse("test.toml", text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_file_gives_the_definition_of_the_same_flags() {
+        let f = file(
+            r#"
+models = "bw,ba"
+out = "study"
+jobs = 2
+[fixed]
+duration = 0.5
+curve = "right"
+k_sec_lat = 2e6
+[grid]
+speed = [6, 7.5, "8"]
+radius = [inf, 50]
+tread_friction = [0.3]
+"#,
+        );
+        // tram sweep --model bw,ba --duration 0.5 --curve right --set k_sec_lat=2e6
+        //   --grid speed=6,7.5,8 --grid radius=inf,50 --grid tread_friction=0.3
+        let flags = SweepDefinition::grid(
+            vec!["bw".into(), "ba".into()],
+            ["speed=6,7.5,8", "radius=inf,50", "tread_friction=0.3"]
+                .iter()
+                .map(|g| GridAxis::parse(g).unwrap())
+                .collect(),
+            BaseSettings {
+                duration: Some(0.5),
+                curve: Some("right".into()),
+                set: vec![("k_sec_lat".into(), 2e6)],
+                ..Default::default()
+            },
+        );
+        assert_eq!(f.definition, flags);
+        assert_eq!((f.out, f.jobs), (Some(PathBuf::from("study")), Some(2)));
+        // The same cases, resolved to the same scenarios.
+        let a = SweepPlan::new(f.definition).unwrap();
+        let b = SweepPlan::new(flags).unwrap();
+        assert_eq!(a.cases.len(), 12);
+        for (x, y) in a.cases.iter().zip(&b.cases) {
+            assert_eq!((x.id, x.model, &x.values), (y.id, y.model, &y.values));
+            assert_eq!(format!("{:?}", x.scenario), format!("{:?}", y.scenario));
+        }
+        // Without `models`, all of them, as the flag's default.
+        assert_eq!(file("").definition.models, ["bw", "bi", "ba"]);
+    }
+
+    #[test]
+    fn cases_are_more_axes_and_leave_unnamed_settings_alone() {
+        let f = file(
+            r#"
+models = ["bw"]
+[grid]
+speed = [6, 7]
+[[case]]
+tread_friction = 0.3
+[[case]]
+k_sec_lat = 1e6
+tread_friction = 0.4
+[[case]]
+curve = "right"
+"#,
+        );
+        let d = &f.definition;
+        assert_eq!(
+            d.columns(),
+            ["speed", "tread_friction", "k_sec_lat", "curve"]
+        );
+        let plan = SweepPlan::new(d.clone()).unwrap();
+        assert_eq!(plan.cases.len(), 6);
+        assert_eq!(plan.cases[1].values, ["6", "0.4", "1000000", ""]);
+        assert_eq!(plan.cases[5].values, ["7", "", "", "right"]);
+        let c = &plan.cases[5].scenario;
+        assert_eq!((c.speed, c.curve), (7.0, crate::track::Side::Right));
+        assert_eq!(
+            c.contact.tread_friction,
+            Scenario::default().contact.tread_friction
+        );
+        assert_eq!(plan.cases[1].scenario.contact.tread_friction, 0.4);
+    }
+
+    fn lhs(seed: u64, count: usize) -> SweepFile {
+        file(&format!(
+            r#"
+models = ["bw"]
+[sample]
+method = "lhs"
+count = {count}
+seed = {seed}
+[sample.parameters]
+k_sec_lat = [1e6, 3e6]
+tread_friction = [0.2, 0.45]
+"#
+        ))
+    }
+
+    #[test]
+    fn latin_hypercube_samples_fill_every_stratum_once_and_follow_the_seed() {
+        let count = 20;
+        let f = lhs(42, count);
+        let list = &f.definition.lists[0];
+        assert_eq!(list.names, ["k_sec_lat", "tread_friction"]);
+        assert_eq!(list.origin, "lhs count=20 seed=42");
+        assert_eq!(list.points.len(), count);
+        for (j, range) in [(1e6, 3e6), (0.2, 0.45)].into_iter().enumerate() {
+            let mut seen = vec![0; count];
+            for p in &list.points {
+                seen[stratum(p[j].parse().unwrap(), range, count)] += 1;
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{j}: {seen:?}");
+        }
+        // Every sampled value is a valid case.
+        assert_eq!(
+            SweepPlan::new(f.definition.clone()).unwrap().cases.len(),
+            count
+        );
+        assert_eq!(lhs(42, count), f, "same seed, same cases");
+        assert_ne!(
+            lhs(43, count).definition.lists,
+            f.definition.lists,
+            "other seed"
+        );
+        let random = file(
+            "[sample]\nmethod = \"random\"\ncount = 5\nseed = 1\n[sample.parameters]\nspeed = [5, 8]\n",
+        );
+        let points = &random.definition.lists[0].points;
+        assert!(
+            points
+                .iter()
+                .all(|p| (5.0..=8.0).contains(&p[0].parse::<f64>().unwrap()))
+        );
+    }
+
+    #[test]
+    fn errors_point_at_line_and_column() {
+        let e = error("models = [\"bw\"]\n[grid]\nspeed = [6, -7]\n");
+        assert!(
+            e.contains("test.toml:3:13: error: speed must be positive, got -7"),
+            "{e}"
+        );
+        let e = error("[fixed]\nk_sec_latt = 1\n");
+        assert!(
+            e.contains("test.toml:2:1: error: `k_sec_latt` is not a runtime parameter"),
+            "{e}"
+        );
+        assert!(e.contains("did you mean `k_sec_lat`?"), "{e}");
+        let e = error("[grid]\nspeed = [6, 7\n");
+        assert!(e.contains("test.toml:2:"), "{e}");
+        let e = error("modles = \"bw\"\n");
+        assert!(
+            e.contains("test.toml:1:1: error: unknown field `modles`"),
+            "{e}"
+        );
+        let e = error("[fixed]\nspeed = 6\n[grid]\nspeed = [7]\n");
+        assert!(
+            e.contains("test.toml:4:1: error: speed is given twice"),
+            "{e}"
+        );
+        assert!(e.contains("(line 2, column 1)"), "{e}");
+        let e = error("[grid]\ncurve = [\"left\", true]\n");
+        assert!(
+            e.contains("test.toml:2:18: error: invalid type: boolean"),
+            "{e}"
+        );
+        let e = error(
+            "[sample]\nmethod = \"lhs\"\ncount = 3\nseed = -1\n[sample.parameters]\nspeed = [9]\n",
+        );
+        assert!(
+            e.contains("test.toml:4:8: error: seed must not be negative"),
+            "{e}"
+        );
+        assert!(
+            e.contains("test.toml:6:9: error: speed: give [min, max]"),
+            "{e}"
+        );
+        let e = error(
+            "[sample]\nmethod = \"lhs\"\ncount = 3\nseed = 1\n[sample.parameters]\nspeed = [-1, 9]\n",
+        );
+        assert!(
+            e.contains("test.toml:6:10: error: speed must be positive, got -1"),
+            "{e}"
+        );
+    }
 }

@@ -69,7 +69,12 @@ impl SplitMix64 {
 
 /// `count` points over the given ranges (`[min, max]` per parameter, min < max): `points[i][j]`
 /// is parameter j of point i. Deterministic in (method, ranges, count, seed).
-pub fn sample(method: SampleMethod, ranges: &[(f64, f64)], count: usize, seed: u64) -> Vec<Vec<f64>> {
+pub fn sample(
+    method: SampleMethod,
+    ranges: &[(f64, f64)],
+    count: usize,
+    seed: u64,
+) -> Vec<Vec<f64>> {
     let mut rng = SplitMix64::new(seed);
     let mut points = vec![vec![0.0; ranges.len()]; count];
     for (j, &(min, max)) in ranges.iter().enumerate() {
@@ -113,7 +118,11 @@ mod tests {
         let first: Vec<u64> = (0..3).map(|_| rng.next_u64()).collect();
         assert_eq!(
             first,
-            [6457827717110365317, 3203168211198807973, 9817491932198370423]
+            [
+                6457827717110365317,
+                3203168211198807973,
+                9817491932198370423
+            ]
         );
     }
 
@@ -143,7 +152,10 @@ mod tests {
             let a = sample(method, &ranges, 10, 7);
             assert_eq!(a, sample(method, &ranges, 10, 7));
             assert_ne!(a, sample(method, &ranges, 10, 8));
-            assert!(a.iter().all(|p| (0.0..1.0).contains(&p[0]) && (5.0..9.0).contains(&p[1])));
+            assert!(
+                a.iter()
+                    .all(|p| (0.0..1.0).contains(&p[0]) && (5.0..9.0).contains(&p[1]))
+            );
         }
     }
 }
