@@ -329,10 +329,11 @@ fn check(raw: RawFile, errors: &mut Errors) -> Option<SweepFile> {
     if !raw.case.is_empty() {
         lists.push(case_list(raw.case, &mut name_ok, &value_ok, errors));
     }
-    if let Some(s) = raw.sample {
-        if let Some(list) = sample_list(s, &models, &mut name_ok, errors) {
-            lists.push(list);
-        }
+    if let Some(list) = raw
+        .sample
+        .and_then(|s| sample_list(s, &models, &mut name_ok, errors))
+    {
+        lists.push(list);
     }
 
     let jobs = match raw.jobs {
