@@ -704,6 +704,17 @@ tread_friction = [0.2, 0.45]
         );
     }
 
+    /// The example of docs/sweep.md is a valid sweep file, of the size it says.
+    #[test]
+    fn the_documented_example_is_valid() {
+        let doc = include_str!("../../../docs/sweep.md");
+        let start = doc.find("```toml\n").expect("a toml block") + "```toml\n".len();
+        let text = &doc[start..start + doc[start..].find("```").unwrap()];
+        let f = file(text);
+        assert_eq!(f.definition.case_count(), 3 * 4 * 2 * 2 * 20);
+        assert_eq!(f.out, Some(PathBuf::from("study")));
+    }
+
     #[test]
     fn errors_point_at_line_and_column() {
         let e = error("models = [\"bw\"]\n[grid]\nspeed = [6, -7]\n");
