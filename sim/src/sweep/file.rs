@@ -353,9 +353,16 @@ fn check(raw: RawFile, errors: &mut Errors) -> Option<SweepFile> {
     if !errors.list.is_empty() {
         return None;
     }
-    // What only the whole sweep can show (each value was fine alone): said without a place.
+    // What only the whole sweep can show (each value was fine alone, e.g. an output step
+    // longer than a fixed duration): no one place to point at, so the case is named.
     if let Err(e) = SweepPlan::new(definition.clone()) {
-        errors.at(0..0, flagless(&e), None);
+        for line in e.lines() {
+            errors.at(
+                0..0,
+                line.to_string(),
+                Some("each setting is valid alone, not in this combination".into()),
+            );
+        }
         return None;
     }
     Some(SweepFile {
@@ -746,6 +753,12 @@ tread_friction = [0.2, 0.45]
             e.contains("test.toml:2:18: error: invalid type: boolean"),
             "{e}"
         );
+        let e = error("[fixed]\nduration = 0.5\n[grid]\noutput_step = [0.01, 1]\n");
+        assert!(
+            e.contains("test.toml:1:1: error: case 1 (bw output_step=1)"),
+            "{e}"
+        );
+        assert!(e.contains("not in this combination"), "{e}");
         let e = error(
             "[sample]\nmethod = \"lhs\"\ncount = 3\nseed = -1\n[sample.parameters]\nspeed = [9]\n",
         );
