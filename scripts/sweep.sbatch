@@ -3,7 +3,7 @@
 # own folder, and the merge as a job that depends on the array.
 #
 #   jid=$(sbatch --parsable --array=0-$((N-1)) scripts/sweep.sbatch run OUT N SWEEP-ARGS...)
-#   sbatch --dependency=afterok:$jid scripts/sweep.sbatch merge OUT N
+#   sbatch --dependency=afterok:$jid -o merge-%j.out scripts/sweep.sbatch merge OUT N
 #
 # (scripts/cluster-sweep.sh submits both.) Array task i runs shard i+1 of N into OUT/shard-<i+1>;
 # the merge joins OUT/shard-1 ... OUT/shard-N into OUT/merged (and fails if a case is missing or
@@ -12,6 +12,7 @@
 # A task requeued or submitted again resumes its folder (finished rows are kept).
 # The program is $TRAM (default: `tram` on the PATH); sbatch passes the environment on.
 #SBATCH --job-name=tram-sweep
+# The log of array task i of job A (give the merge its own -o: it is not an array task).
 #SBATCH --output=tram-sweep-%A_%a.out
 #SBATCH --cpus-per-task=1
 set -euo pipefail
