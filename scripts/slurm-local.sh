@@ -216,9 +216,9 @@ stop)
     stop_daemon munged "$MUNGE_PID"
     ;;
 status)
-    for d in "munged $MUNGE_PID" "slurmctld $CTLD_PID" "slurmd $SLURMD_PID"; do
-        set -- $d
-        if alive "$2"; then echo "$1: running (pid $(cat "$2"))"; else echo "$1: stopped"; fi
+    for d in "munged:$MUNGE_PID" "slurmctld:$CTLD_PID" "slurmd:$SLURMD_PID"; do
+        name=${d%%:*} pidfile=${d#*:}
+        if alive "$pidfile"; then echo "$name: running (pid $(cat "$pidfile"))"; else echo "$name: stopped"; fi
     done
     if command -v sinfo >/dev/null && alive "$CTLD_PID"; then sinfo; fi
     ;;
