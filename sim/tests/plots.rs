@@ -1,20 +1,12 @@
 //! The plots of `tram run` and `tram plot`: valid PNG and SVG images of the expected sizes,
 //! drawn from the written data (the same data give the same bytes; changed data change the
 //! plot that shows them and no other), and clear errors for folders that are not results.
+mod common;
+use common::tram;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn tram(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tram"))
-        .args(args)
-        .output()
-        .expect("tram runs")
-}
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tram-plot-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("plot", name)
 }
 
 fn bytes(path: &Path) -> Vec<u8> {

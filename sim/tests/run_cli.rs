@@ -1,18 +1,10 @@
 //! `tram run` end to end: the result folders, their formats, exit codes, determinism.
+mod common;
+use common::tram;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn tram(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tram"))
-        .args(args)
-        .output()
-        .expect("tram runs")
-}
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tram-run-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("run", name)
 }
 
 fn read(path: &Path) -> String {

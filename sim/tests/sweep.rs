@@ -1,5 +1,7 @@
 //! `tram sweep`: rows equal single runs, shards partition and merge back, an interrupted sweep
 //! resumes to the same rows, a failing case is a row, bad grids are refused before any run.
+mod common;
+use common::tram;
 use serde_json::Value;
 use sim::output::{ResultFiles, summary_json};
 use sim::scenario::{Scenario, ScenarioRequest};
@@ -9,20 +11,11 @@ use sim::sweep::{
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn tram(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tram"))
-        .args(args)
-        .output()
-        .expect("tram runs")
-}
-
 fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tram-sweep-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("sweep", name)
 }
 
 fn s(p: &Path) -> &str {

@@ -20,34 +20,8 @@ pub struct RunArgs {
     /// Result folder: one subfolder per bogie, the comparison plots in DIR/plots.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
-    /// Simulated time, s (default 8).
-    #[arg(long, allow_negative_numbers = true)]
-    pub duration: Option<f64>,
-    /// Speed along the track, m/s (default 7).
-    #[arg(long, allow_negative_numbers = true)]
-    pub speed: Option<f64>,
-    /// Curve radius, m (default 50; `inf` for straight track).
-    #[arg(long, allow_negative_numbers = true)]
-    pub radius: Option<f64>,
-    /// Direction of the curve: left (default) or right.
-    #[arg(long)]
-    pub curve: Option<String>,
-    /// A runtime parameter of the models (`tram models --parameters`) or of the scenario
-    /// (tread_friction, flange_friction, rail_lateral_stiffness, rail_lateral_damping).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
-    pub set: Vec<(String, f64)>,
-    /// Time between output samples, s (default 0.001).
-    #[arg(long, allow_negative_numbers = true)]
-    pub output_step: Option<f64>,
-    /// implicit (BDF, default) or explicit (Dormand-Prince 5(4)).
-    #[arg(long)]
-    pub integrator: Option<String>,
-    /// Relative tolerance of the integrator (default 1e-6).
-    #[arg(long, allow_negative_numbers = true)]
-    pub rtol: Option<f64>,
-    /// Absolute tolerance of the integrator (default 1e-8; coordinates in m and rad).
-    #[arg(long, allow_negative_numbers = true)]
-    pub atol: Option<f64>,
+    #[command(flatten)]
+    pub scenario: ScenarioRequest,
     /// No progress bars and no table (errors and events still go to stderr).
     #[arg(long)]
     pub quiet: bool,
@@ -56,29 +30,10 @@ pub struct RunArgs {
     pub json: bool,
 }
 
-pub(crate) fn parse_assignment(text: &str) -> Result<(String, f64), String> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("`{text}` is not NAME=VALUE"))?;
-    let value: f64 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{value}` is not a number"))?;
-    Ok((name.trim().to_string(), value))
-}
-
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let request = ScenarioRequest {
         models: args.model.clone(),
-        duration: args.duration,
-        speed: args.speed,
-        radius: args.radius,
-        curve: args.curve.clone(),
-        output_step: args.output_step,
-        set: args.set.clone(),
-        integrator: args.integrator.clone(),
-        rtol: args.rtol,
-        atol: args.atol,
+        ..args.scenario.clone()
     };
     let scenario = Scenario::resolve(&request).map_err(CliError::input)?;
     let mut failures = Vec::new();

@@ -1,10 +1,10 @@
 //! `tram sweep`: parses the arguments, shows one progress bar, prints what the sweep did; and
 //! `tram sweep merge`. The work is in `sim::sweep`.
 use super::CliError;
-use super::run::parse_assignment;
+use crate::scenario::ScenarioRequest;
 use crate::sweep::{
-    BaseSettings, Case, CaseOutcome, GridAxis, Shard, SweepDefinition, SweepOptions, SweepPlan,
-    SweepProgress, merge, run_sweep,
+    Case, CaseOutcome, GridAxis, Shard, SweepDefinition, SweepOptions, SweepPlan, SweepProgress,
+    merge, run_sweep,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use std::io::IsTerminal;
@@ -68,33 +68,9 @@ pub struct SweepRunArgs {
     /// Keep each run's wheels.csv, bodies.csv and summary.json under DIR/runs/<id>/.
     #[arg(long)]
     pub histories: bool,
-    /// Simulated time of every run, s (default 8).
-    #[arg(long, allow_negative_numbers = true)]
-    pub duration: Option<f64>,
-    /// Speed along the track, m/s (default 7).
-    #[arg(long, allow_negative_numbers = true)]
-    pub speed: Option<f64>,
-    /// Curve radius, m (default 50; `inf` for straight track).
-    #[arg(long, allow_negative_numbers = true)]
-    pub radius: Option<f64>,
-    /// Direction of the curve: left (default) or right.
-    #[arg(long)]
-    pub curve: Option<String>,
-    /// A parameter fixed for every case (as `tram run --set`).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
-    pub set: Vec<(String, f64)>,
-    /// Time between output samples, s (default 0.001).
-    #[arg(long, allow_negative_numbers = true)]
-    pub output_step: Option<f64>,
-    /// implicit (BDF, default) or explicit (Dormand-Prince 5(4)).
-    #[arg(long)]
-    pub integrator: Option<String>,
-    /// Relative tolerance of the integrator (default 1e-6).
-    #[arg(long, allow_negative_numbers = true)]
-    pub rtol: Option<f64>,
-    /// Absolute tolerance of the integrator (default 1e-8).
-    #[arg(long, allow_negative_numbers = true)]
-    pub atol: Option<f64>,
+    /// The settings fixed for every case (as in `tram run`).
+    #[command(flatten)]
+    pub scenario: ScenarioRequest,
     /// No progress bar and no closing line.
     #[arg(long)]
     pub quiet: bool,
@@ -151,21 +127,7 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
 
 /// The sweep the flags define.
 fn flag_definition(args: &SweepRunArgs) -> SweepDefinition {
-    SweepDefinition::grid(
-        args.model.clone(),
-        args.grid.clone(),
-        BaseSettings {
-            duration: args.duration,
-            speed: args.speed,
-            radius: args.radius,
-            curve: args.curve.clone(),
-            output_step: args.output_step,
-            set: args.set.clone(),
-            integrator: args.integrator.clone(),
-            rtol: args.rtol,
-            atol: args.atol,
-        },
-    )
+    SweepDefinition::grid(args.model.clone(), args.grid.clone(), args.scenario.clone())
 }
 
 fn run_and_report(

@@ -44,19 +44,9 @@ impl GridAxis {
     }
 }
 
-/// The settings every case shares (those of `tram run`; `None`: the study's default).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct BaseSettings {
-    pub duration: Option<f64>,
-    pub speed: Option<f64>,
-    pub radius: Option<f64>,
-    pub curve: Option<String>,
-    pub output_step: Option<f64>,
-    pub set: Vec<(String, f64)>,
-    pub integrator: Option<String>,
-    pub rtol: Option<f64>,
-    pub atol: Option<f64>,
-}
+/// The settings every case shares: those of `tram run`, its models field unused (`None`: the
+/// study's default).
+pub type BaseSettings = ScenarioRequest;
 
 /// A list of points over some names, multiplied with the grid like one more axis: a sweep
 /// file's explicit cases, or its random or Latin-hypercube samples (`sweep::file`).
@@ -135,20 +125,11 @@ impl SweepDefinition {
     /// The scenario request of a case; values that are not numbers go to `problems` (and
     /// leave the default, so that the request's other problems are still found).
     fn request(&self, values: &[&str], problems: &mut Vec<String>) -> ScenarioRequest {
-        let b = &self.base;
         let mut r = ScenarioRequest {
             // Every model of the sweep, so that a parameter of one of them is known; the case
             // keeps its own model only (see `SweepPlan::new`).
             models: self.models.clone(),
-            duration: b.duration,
-            speed: b.speed,
-            radius: b.radius,
-            curve: b.curve.clone(),
-            output_step: b.output_step,
-            set: b.set.clone(),
-            integrator: b.integrator.clone(),
-            rtol: b.rtol,
-            atol: b.atol,
+            ..self.base.clone()
         };
         for (name, value) in self.columns().iter().zip(values) {
             let name = name.as_str();
