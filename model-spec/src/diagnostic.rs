@@ -16,6 +16,9 @@ pub struct Diagnostic {
     pub source_line: Option<String>,
     /// Width of the underlined span, in characters (at least 1).
     pub width: usize,
+    /// For an error in an included part: every include that brought it in, as
+    /// `file:line:column` (a part included several times reports its error once).
+    pub included_at: Vec<String>,
 }
 
 /// All errors found in a spec, in the order they were found.
@@ -44,11 +47,16 @@ impl<'a> IntoIterator for &'a Diagnostics {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(
-            f,
-            "{}:{}:{}: error: {}",
-            self.file, self.line, self.column, self.message
-        )?;
+        if self.line == 0 {
+            // no position (a file that cannot be read): no `:0:0`
+            writeln!(f, "{}: error: {}", self.file, self.message)?;
+        } else {
+            writeln!(
+                f,
+                "{}:{}:{}: error: {}",
+                self.file, self.line, self.column, self.message
+            )?;
+        }
         if let Some(src) = &self.source_line {
             let gutter = self.line.to_string();
             let pad = " ".repeat(gutter.len());
@@ -63,6 +71,13 @@ impl fmt::Display for Diagnostic {
         }
         if let Some(help) = &self.help {
             writeln!(f, "  = help: {help}")?;
+        }
+        if !self.included_at.is_empty() {
+            writeln!(
+                f,
+                "  = note: in the part included at {}",
+                self.included_at.join(", ")
+            )?;
         }
         Ok(())
     }
@@ -90,12 +105,32 @@ pub type FileId = usize;
 #[derive(Debug, Default)]
 pub struct Sources {
     files: Vec<(String, String)>,
+    /// Per file: the include (file, span of its `file = ...`) that read it, if it is a part.
+    included_by: Vec<Option<(FileId, Range<usize>)>>,
 }
 
 impl Sources {
     pub fn add(&mut self, name: &str, text: &str) -> FileId {
         self.files.push((name.to_string(), text.to_string()));
+        self.included_by.push(None);
         self.files.len() - 1
+    }
+    /// A part read by the include at `span` of file `by`.
+    pub fn add_part(&mut self, name: &str, text: &str, by: FileId, span: Range<usize>) -> FileId {
+        let id = self.add(name, text);
+        self.included_by[id] = Some((by, span));
+        id
+    }
+    /// `file:line:column` of the include that read `id`, if it is a part (for a nested part,
+    /// followed by ` via ` and the include of the part that includes it).
+    fn include_site(&self, id: FileId) -> Option<String> {
+        let (by, span) = self.included_by.get(id)?.clone()?;
+        let (line, column, _, _) = position(self.text(by), span);
+        let site = format!("{}:{line}:{column}", self.name(by));
+        Some(match self.include_site(by) {
+            Some(outer) => format!("{site} via {outer}"),
+            None => site,
+        })
     }
     pub fn name(&self, id: FileId) -> &str {
         &self.files[id].0
@@ -176,9 +211,30 @@ impl Sink {
                 help: None,
                 source_line: None,
                 width: 1,
+                included_at: Vec::new(),
             })
             .collect();
-        out.extend(self.reports.into_iter().map(|r| locate(&r, sources)));
+        // A part included several times gives the same error once per include: keep the
+        // first, with every include that brought it in.
+        for r in &self.reports {
+            let d = locate(r, sources);
+            let site = sources.include_site(r.file);
+            let same = out.iter_mut().find(|o| {
+                (&o.file, o.line, o.column, &o.message, &o.help)
+                    == (&d.file, d.line, d.column, &d.message, &d.help)
+            });
+            match (same, site) {
+                (Some(o), Some(site)) if !o.included_at.is_empty() => {
+                    if !o.included_at.contains(&site) {
+                        o.included_at.push(site);
+                    }
+                }
+                (_, site) => out.push(Diagnostic {
+                    included_at: site.into_iter().collect(),
+                    ..d
+                }),
+            }
+        }
         Diagnostics(out)
     }
 }
@@ -197,6 +253,7 @@ fn locate(r: &Report, sources: &Sources) -> Diagnostic {
         help: r.help.clone(),
         source_line,
         width,
+        included_at: Vec::new(),
     }
 }
 

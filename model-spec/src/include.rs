@@ -295,10 +295,14 @@ impl Loader<'_> {
             Ok(c) => c,
             Err(e) => {
                 let msg = format!("cannot read the part `{}`: {e}", path.display());
-                let help = format!(
-                    "the path is relative to the including file's directory `{}`",
-                    base.display()
-                );
+                let help = if base.as_os_str().is_empty() {
+                    "the path is relative to the including file's directory (here the current directory)".to_string()
+                } else {
+                    format!(
+                        "the path is relative to the including file's directory `{}`",
+                        base.display()
+                    )
+                };
                 return self.sink.error_help(file, span, msg, help);
             }
         };
@@ -326,7 +330,9 @@ impl Loader<'_> {
                 );
             }
         };
-        let id = self.sources.add(&path.display().to_string(), &text);
+        let id = self
+            .sources
+            .add_part(&path.display().to_string(), &text, file, span.clone());
         if let Some(at) = bad_utf8 {
             return self
                 .sink

@@ -358,6 +358,22 @@ impl Model {
     pub fn constraint_equations(&self) -> usize {
         self.constraints.iter().map(Constraint::equations).sum()
     }
+    /// What is valid but likely a mistake, one sentence each: a parameter and a coordinate
+    /// that share a name (expressions see only the parameter; `tram eval --state` sets the
+    /// coordinate through `q` and the parameter through `params`, which is easy to mix up).
+    pub fn warnings(&self) -> Vec<String> {
+        self.parameters
+            .iter()
+            .filter(|p| self.coordinates.iter().any(|c| c.name == p.name))
+            .map(|p| {
+                format!(
+                    "model `{}`: parameter `{}` and coordinate `{}` share a name; expressions \
+                     refer to the parameter only (rename one of them)",
+                    self.name, p.name, p.name
+                )
+            })
+            .collect()
+    }
     /// Bodies with non-zero mass at the default parameters.
     pub fn massive_bodies(&self) -> usize {
         let v = self.parameter_values(None);

@@ -194,3 +194,68 @@ fn duplicate_names_across_instances() {
         "{e:#?}"
     );
 }
+
+#[test]
+fn a_part_included_several_times_reports_its_error_once_with_every_include() {
+    let part = WHEEL.replace("parent = \"frame\"", "parent = \"fram\"");
+    let top = format!(
+        "[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\nprefix = \"a_\"\n\n[[include]]\nfile = \"w.toml\"\nprefix = \"b_\"\n\n[[include]]\nfile = \"w.toml\"\nprefix = \"c_\"\n"
+    );
+    let d = dir("part-error-thrice", &[("top.toml", &top), ("w.toml", &part)]);
+    let e = err(&d);
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert_eq!((e[0].line, e[0].column), (7, 10));
+    let t = d.join("top.toml").display().to_string();
+    assert_eq!(
+        e[0].included_at,
+        [format!("{t}:10:8"), format!("{t}:14:8"), format!("{t}:18:8")]
+    );
+    let text = e[0].to_string();
+    assert!(
+        text.ends_with(&format!(
+            "  = note: in the part included at {t}:10:8, {t}:14:8, {t}:18:8\n"
+        )),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_nested_part_names_the_outer_include_too() {
+    let top = format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"outer.toml\"\n");
+    let outer = "[[include]]\nfile = \"inner.toml\"\n";
+    let inner = "[[body]]\nname = \"x\"\nparent = \"nowhere\"\nmass = 1\n";
+    let d = dir(
+        "nested-site",
+        &[("top.toml", &top), ("outer.toml", outer), ("inner.toml", inner)],
+    );
+    let e = err(&d);
+    assert_eq!(e.len(), 1, "{e:#?}");
+    let (o, t) = (
+        d.join("outer.toml").display().to_string(),
+        d.join("top.toml").display().to_string(),
+    );
+    assert_eq!(e[0].included_at, [format!("{o}:2:8 via {t}:10:8")]);
+}
+
+#[test]
+fn a_missing_part_next_to_a_file_in_the_current_directory_says_so() {
+    let top = format!("{FRAME}\n[[include]]\nfile = \"nope_not_here.toml\"\n");
+    let e = model_spec::parse(&top, "top.toml", Path::new(""))
+        .expect_err("missing part")
+        .0;
+    assert_eq!(
+        e[0].help.as_deref(),
+        Some("the path is relative to the including file's directory (here the current directory)")
+    );
+}
+
+#[test]
+fn a_file_that_cannot_be_read_has_no_position() {
+    let e = load(Path::new("/nonexistent/model.toml")).expect_err("missing file");
+    let text = e.to_string();
+    assert!(
+        text.starts_with("/nonexistent/model.toml: error: cannot read `/nonexistent/model.toml`: "),
+        "{text}"
+    );
+    assert!(!text.contains(":0:0"), "{text}");
+}

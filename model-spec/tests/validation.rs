@@ -518,3 +518,20 @@ fn display_shows_the_line_and_a_caret() {
     );
     assert!(text.contains("help: did you mean `b`?"), "{text}");
 }
+
+#[test]
+fn a_parameter_and_a_coordinate_of_the_same_name_give_a_warning() {
+    let text = "[parameters]\nq = 0.5\n\n[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = \"q\"\njoint = { motions = [{ rotate = \"y\", coordinate = \"q\" }] }\n";
+    let model = parse(text, "test.toml", Path::new(".")).expect("valid");
+    assert_eq!(
+        model.warnings(),
+        ["model `test`: parameter `q` and coordinate `q` share a name; expressions refer to the parameter only (rename one of them)"]
+    );
+    let fine = parse(
+        &format!("[parameters]\nm = 1\n\n{BODY}"),
+        "test.toml",
+        Path::new("."),
+    )
+    .expect("valid");
+    assert!(fine.warnings().is_empty());
+}
