@@ -18,6 +18,9 @@ fn main() {
     fs::create_dir_all(out_dir.join("models")).expect("create OUT_DIR/models");
     for file in &files {
         let model = model_spec::load(file).unwrap_or_else(|d| fail(&d.to_string()));
+        for w in model.warnings() {
+            println!("cargo:warning={}: {w}", file.display());
+        }
         let source = format!(
             "model-spec/models/{}",
             file.file_name().unwrap().to_string_lossy()

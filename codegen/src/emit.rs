@@ -1,6 +1,7 @@
 //! The Rust emitter: straight-line `f64` code for each generated function, built as
 //! `TokenStream`s with `quote!` and formatted with prettyplease. Only nodes an output reaches
-//! are emitted; outputs known to be zero are never written (buffers are zero-filled first).
+//! are emitted; outputs known to be zero are never written (buffers with such zeros are
+//! zero-filled first; those whose every entry is written are not).
 use crate::equations::Equations;
 use crate::formalism::sensors::SENSOR_HEADER;
 use crate::info::model_info;
@@ -98,9 +99,25 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             stats.push(st);
             quote! { #prelude #body }
         };
-    let m_pre = quote! { let m = &mut m[..NQ * NQ]; m.fill(0.0); };
-    let b_pre = quote! { let bias = &mut bias[..NQ]; bias.fill(0.0); };
-    let f_pre = quote! { let q_forces = &mut q_forces[..NQ]; q_forces.fill(0.0); };
+    // A buffer is zero-filled first only if some entry is structurally zero (zeros are never
+    // stored one by one); when every entry is written the fill would be wasted.
+    let writes_all = |outputs: &[Sym]| outputs.iter().all(|o| eq.graph.constant(*o) != Some(0.0));
+    let fill = |name: &str, outputs: &[Sym]| {
+        let id = format_ident!("{}", name);
+        if writes_all(outputs) {
+            quote! {}
+        } else {
+            quote! { #id.fill(0.0); }
+        }
+    };
+    let (m_fill, b_fill, f_fill) = (
+        fill("m", &eq.mass_lower),
+        fill("bias", &eq.bias),
+        fill("q_forces", &eq.forces),
+    );
+    let m_pre = quote! { let m = &mut m[..NQ * NQ]; #m_fill };
+    let b_pre = quote! { let bias = &mut bias[..NQ]; #b_fill };
+    let f_pre = quote! { let q_forces = &mut q_forces[..NQ]; #f_fill };
     let s_pre = quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); s.acceleration_bias = [0.0; 6]; } };
 
     let mass = function(
@@ -177,10 +194,10 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
         index(info.sensors.len()),
     );
     let (coords, driven, sensors) = (&info.coordinates, &info.driven, &info.sensors);
-    let (pnames, pvalues): (Vec<&String>, Vec<Literal>) = info
+    let (pnames, pvalues): (Vec<&String>, Vec<TokenStream>) = info
         .parameters
         .iter()
-        .map(|(n, v)| (n, float_literal(*v)))
+        .map(|(n, v)| (n, constant_tokens(*v)))
         .unzip();
     let bodies = index(info.bodies);
     let doc = format!("Equations of motion of the `{name}` model, generated from `{source}`.");
@@ -499,8 +516,14 @@ fn driven_source(i: u16, k: usize) -> TokenStream {
     quote!(x.driven[#i][#k])
 }
 
+/// The shortest text that parses back to `x`: Rust's `{:?}` of f64 (`0.36`, `1e-300`).
+/// `Literal::f64_unsuffixed` prints `{}`, which never uses an exponent: 1e-300 would take
+/// 302 characters, f64::MIN_POSITIVE 326.
 fn float_literal(x: f64) -> Literal {
-    Literal::f64_unsuffixed(x)
+    assert!(x.is_finite() && x >= 0.0, "literal {x}: signs and non-finite values are emitted apart");
+    format!("{x:?}")
+        .parse()
+        .expect("Debug of a finite f64 is a Rust float literal")
 }
 
 fn constant_tokens(x: f64) -> TokenStream {
@@ -561,4 +584,29 @@ pub fn module_name(model: &str) -> String {
         s.insert_str(0, "model_");
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::float_literal;
+
+    #[test]
+    fn float_literals_are_the_shortest_that_round_trip() {
+        // a folded product is printed as the f64 it is, in its shortest exact form
+        for (x, text) in [
+            (0.0068, "0.0068"),
+            (0.36, "0.36"),
+            (0.1 + 0.2, "0.30000000000000004"),
+            (0.34 * 0.02, "0.0068000000000000005"),
+            (1e-300, "1e-300"),
+            (1e20, "1e20"),
+            (123456.5, "123456.5"),
+            (2.0, "2.0"),
+            (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
+        ] {
+            let printed = float_literal(x).to_string();
+            assert_eq!(printed, text);
+            assert_eq!(printed.parse::<f64>().unwrap().to_bits(), x.to_bits());
+        }
+    }
 }

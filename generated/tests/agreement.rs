@@ -343,3 +343,111 @@ fn elastic_forces_are_the_gradient_of_the_elastic_energy() {
         }
     }
 }
+
+/// Springs whose ends coincide (issue 10): the line of action is undefined at zero length and
+/// every engine takes the force as zero there; before, the numeric engine gave NaN (0 / 0) where
+/// the generated and interpreted ones gave 0 (the graph folds 0 * x). Away from zero length the
+/// force is the closed form.
+#[test]
+fn springs_of_zero_length_give_zero_force_in_every_engine() {
+    let (generated, numeric, interpreted) = engines("zero_length_spring");
+    assert_eq!(
+        generated.info().coordinates,
+        ["x", "y", "yaw", "spin"],
+        "the test's coordinates"
+    );
+    let forces = |model: &dyn Dynamics, q: [f64; 4], qd: [f64; 4]| {
+        let x = Inputs {
+            q: &q,
+            qd: &qd,
+            driven: &[],
+            t: 0.0,
+            params: &[],
+        };
+        let mut f = vec![f64::NAN; 4];
+        model.forces(&x, &mut f);
+        f
+    };
+    let engines: [(&str, &dyn Dynamics); 3] = [
+        ("generated", generated.as_ref()),
+        ("numeric", &numeric),
+        ("interpreted", &interpreted),
+    ];
+    // Both puck springs at zero length, moving; the axle spring at zero length always.
+    for (engine, model) in engines {
+        let f = forces(model, [0.0, 0.0, 0.4, -0.7], [1.0, -2.0, 0.5, 3.0]);
+        assert_eq!(f, [0.0; 4], "{engine}");
+    }
+    // L = 0.5 along (0.6, 0.8), L' = 0.6: centring tension 100 * 0.5 + 2 * 0.6 = 51.2, the
+    // preloaded spring (L0 = 0.5) 2 * 0.6 = 1.2; Q = -(51.2 + 1.2) (0.6, 0.8).
+    for (engine, model) in engines {
+        let f = forces(model, [0.3, 0.4, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]);
+        let expected = [-31.44, -41.92, 0.0, 0.0];
+        for (a, b) in f.iter().zip(expected) {
+            assert!((a - b).abs() < 1e-12, "{engine}: {f:?} vs {expected:?}");
+        }
+    }
+}
+
+/// The generated functions write every entry of their buffers: called on buffers full of NaN
+/// they leave the same values as on zeroed ones (M, bias and forces are zero-filled only when
+/// some entry is structurally zero, so a dropped fill would leave a NaN here).
+#[test]
+fn every_entry_of_the_outputs_is_written() {
+    for name in generated::names() {
+        let model = generated::by_name(name).unwrap();
+        let nq = model.info().nq();
+        let s = State::random(model.as_ref(), &mut Rng(7));
+        let x = s.inputs();
+        let run = |fill: f64| {
+            let (mut m, mut b, mut f) = (vec![fill; nq * nq], vec![fill; nq], vec![fill; nq]);
+            let (mut m2, mut b2) = (vec![fill; nq * nq], vec![fill; nq]);
+            model.mass_matrix(&x, &mut m);
+            model.bias(&x, &mut b);
+            model.mass_matrix_and_bias(&x, &mut m2, &mut b2);
+            model.forces(&x, &mut f);
+            let mut sensors = vec![SensorKinematics::new(nq); model.info().sensors.len()];
+            for k in &mut sensors {
+                k.jacobian.fill(fill);
+                k.acceleration_bias = [fill; 6];
+            }
+            model.sensors(&x, &mut sensors);
+            let mut c = model_api::ConstraintEval::new(model.constraint_count(), nq);
+            for v in [&mut c.phi, &mut c.phi_q, &mut c.phi_t, &mut c.gamma] {
+                v.fill(fill);
+            }
+            model.constraints(&x, &mut c);
+            let sensors: Vec<f64> = sensors
+                .iter()
+                .flat_map(|k| k.jacobian.iter().chain(&k.acceleration_bias).copied())
+                .collect();
+            [m, b, m2, b2, f, sensors, c.phi, c.phi_q, c.phi_t, c.gamma]
+        };
+        let (from_nan, from_zero) = (run(f64::NAN), run(0.0));
+        for (k, (a, b)) in from_nan.iter().zip(&from_zero).enumerate() {
+            let same = a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(same, "{name}: output {k} depends on the buffer's old contents: {a:?}");
+        }
+    }
+}
+
+/// M of the double pendulum is dense: written entry by entry, without zero-filling it first.
+#[test]
+fn a_dense_mass_matrix_is_not_zero_filled_first() {
+    let spec = generated::spec_path("double_pendulum").unwrap();
+    let code = codegen::generate(
+        &model_spec::load(spec.as_ref()).unwrap(),
+        "model-spec/models/double_pendulum.toml",
+    )
+    .code;
+    assert_eq!(code.matches("m.fill(0.0)").count(), 0);
+    assert_eq!(code.matches("m[3] = ").count(), 2, "M22 in mass_matrix and in M+bias");
+    // bogie_tree's M has structural zeros (the wheelsets do not couple): filled first
+    let spec = generated::spec_path("bogie_tree").unwrap();
+    let code = codegen::generate(
+        &model_spec::load(spec.as_ref()).unwrap(),
+        "model-spec/models/bogie_tree.toml",
+    )
+    .code;
+    assert_eq!(code.matches("m.fill(0.0);").count(), 2);
+}

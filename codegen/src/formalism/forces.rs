@@ -28,7 +28,11 @@ pub fn generalized_forces<S: Real>(
                 let (pa, pb) = (mounted(&world, &ma), mounted(&world, &mb));
                 let d = pb.origin.sub(pa.origin);
                 let length = d.dot(d).sqrt();
-                let e = d.scale(S::one() / length);
+                // At zero length the line of action is undefined: the unit vector is taken as
+                // zero there (so is the force), in every engine alike. max(L, MIN_POSITIVE)
+                // changes nothing for L >= 2.2e-308 m and keeps 1/L finite, so 0 * (1/L) is 0
+                // in f64 as it is in the expression graph (which folds 0 * x to 0).
+                let e = d.scale(S::one() / length.max(S::from_f64(f64::MIN_POSITIVE)));
                 let rate = e.dot(pb.velocity.sub(pa.velocity));
                 // tension positive; pulls b towards a (physics: F = k (L - L0) + c L')
                 let tension = mech.lower(stiffness) * (length - mech.lower(free_length))

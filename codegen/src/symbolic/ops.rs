@@ -29,6 +29,28 @@ impl Graph {
         }
     }
 
+    /// `a` as (constant term, rest): `c` -> (c, None), `x + c` -> (c, x), `-(x + c)` ->
+    /// (-c, -x), otherwise (0, a).
+    fn split_constant_term(&mut self, a: Sym) -> (f64, Option<Sym>) {
+        match self.node(a) {
+            Node::Const(b) => (f64::from_bits(b), None),
+            Node::Add(x, y) => match (self.constant(x), self.constant(y)) {
+                (Some(c), _) => (c, Some(y)),
+                (_, Some(c)) => (c, Some(x)),
+                _ => (0.0, Some(a)),
+            },
+            Node::Neg(n) => match self.node(n) {
+                Node::Add(x, y) => match (self.constant(x), self.constant(y)) {
+                    (Some(c), _) => (-c, Some(self.neg(y))),
+                    (_, Some(c)) => (-c, Some(self.neg(x))),
+                    _ => (0.0, Some(a)),
+                },
+                _ => (0.0, Some(a)),
+            },
+            _ => (0.0, Some(a)),
+        }
+    }
+
     pub(crate) fn add(&mut self, a: Sym, b: Sym) -> Sym {
         if self.is(a, 0.0) {
             return b;
@@ -38,6 +60,20 @@ impl Graph {
         }
         if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
             return self.constant_node(x + y);
+        }
+        // (x + c1) + (y + c2) = (x + y) + (c1 + c2), and (x + c1) + c2 = x + (c1 + c2): the
+        // constants of an associative chain end up in one term (rounding as f64 addition in
+        // another order, which is within the rounding of the outputs)
+        let (ca, ra) = self.split_constant_term(a);
+        let (cb, rb) = self.split_constant_term(b);
+        if ca != 0.0 && cb != 0.0 {
+            let rest = match (ra, rb) {
+                (Some(x), Some(y)) => self.add(x, y),
+                (Some(x), None) | (None, Some(x)) => x,
+                (None, None) => unreachable!("two constants are folded above"),
+            };
+            let c = self.constant_node(ca + cb);
+            return self.add(rest, c);
         }
         // c1 x + c2 x = (c1 + c2) x, which also gives x - x = 0
         let (ca, ra) = self.split_coefficient(a);
@@ -262,6 +298,40 @@ mod tests {
         });
         assert_eq!(a, b);
         assert_eq!(g.len(), 4); // x, y, x*y, x*y + y
+    }
+
+    #[test]
+    fn constants_fold_through_chains_of_sums_and_products() {
+        let (g, (sum, reversed, two_chains, cancel, negated, product, products)) =
+            Graph::build(|| {
+                let p = Sym::input(Input::Param(0));
+                let x = Sym::input(Input::Q(0));
+                let y = Sym::input(Input::Q(1));
+                let k = Sym::constant;
+                (
+                    ((p + k(20.0)) + k(20.0)) + k(20.0),
+                    k(20.0) + (k(20.0) + (k(20.0) + p)),
+                    (x + k(1.0)) + (y + k(2.5)),
+                    (x - k(3.0)) + k(3.0),
+                    -(x + k(2.0)) + k(5.0),
+                    (k(2.0) * x) * k(3.0),
+                    (x * k(2.0)) * (y * k(3.0)),
+                )
+            });
+        let find = |n: Node| Sym(g.nodes().iter().position(|m| *m == n).unwrap() as u32);
+        let id = |i: Input| find(Node::Input(i));
+        let c = |v: f64| find(Node::Const(v.to_bits()));
+        let (p, x, y) = (id(Input::Param(0)), id(Input::Q(0)), id(Input::Q(1)));
+        // sums keep their operands in id order
+        let sum_of = |a: Sym, b: Sym| Node::Add(a.min(b), a.max(b));
+        assert_eq!(g.node(sum), sum_of(p, c(60.0)));
+        assert_eq!(reversed, sum);
+        assert_eq!(g.node(two_chains), sum_of(find(Node::Add(x, y)), c(3.5)));
+        assert_eq!(cancel, x);
+        // -(x + 2) + 5 = -x + 3
+        assert_eq!(g.node(negated), sum_of(find(Node::Neg(x)), c(3.0)));
+        assert_eq!(g.node(product), Node::Mul(c(6.0), x));
+        assert_eq!(g.node(products), Node::Mul(c(6.0), find(Node::Mul(x, y))));
     }
 
     #[test]
