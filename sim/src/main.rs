@@ -26,6 +26,15 @@ enum Command {
     /// Print or write the Rust generated from a spec file.
     Generate(cli::generate::GenerateArgs),
     /// Evaluate the equations of a model at a given state, as JSON.
+    ///
+    /// The equations of motion are M q'' = forces - bias. `M` is the mass matrix (nq x nq,
+    /// rows). `bias` holds the Coriolis, centrifugal, gravity and driven-motion terms on the
+    /// left-hand side: the joint forces needed to hold q'' = 0 (under gravity alone, a body
+    /// hanging on a vertical prismatic joint along +z has bias = +m g). `forces` are the
+    /// generalised forces of the spec's force elements (springs, dampers, bushings), positive
+    /// when they push a coordinate up. Each sensor gives its position, rotation, velocities,
+    /// `jacobian` (6 x nq rows: linear velocity, then angular) and `acceleration_bias`
+    /// ([linear; angular] acceleration at q'' = 0). A non-finite output is an error (exit 2).
     Eval(cli::eval::EvalArgs),
     /// Wheel-rail contact calculator: Hertz ellipse, Kalker coefficients, creep forces.
     Contact(cli::contact::ContactArgs),

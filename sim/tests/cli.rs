@@ -212,3 +212,136 @@ fn generate_writes_the_code_and_reports_operation_counts() {
         .expect("stats row");
     assert!(row.contains("mul"), "{row}");
 }
+
+#[test]
+fn eval_rejects_non_finite_outputs_naming_the_output_and_the_state() {
+    // bias = m g overflows f64 (9.81e308); M = m does not.
+    let heavy = temp_file(
+        "heavy_body.toml",
+        b"[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = 1e308\njoint = { motions = [{ translate = \"z\", coordinate = \"z\" }] }\n",
+    );
+    let o = tram(&["eval", heavy.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+    assert!(
+        stderr(&o).starts_with(
+            "error: model `heavy_body`: bias[0] is inf at the state q = [0.0], qd = [0.0], t = 0\n"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    // rates of 1e300: the centrifugal terms overflow (inf - inf) in the generated code too
+    let state = temp_file("fast.json", br#"{"qd": [1e300, 1e300]}"#);
+    let o = tram(&["eval", "double_pendulum", "--state", state.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(
+        stderr(&o).starts_with(
+            "error: model `double_pendulum`: bias[0] is NaN at the state q = [0.0, 0.0], qd = [1e300, 1e300], t = 0, params {m2 = 1.5}\n"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn eval_prints_sensor_jacobians_and_acceleration_bias() {
+    let state = temp_file("dp_rates.json", br#"{"q": [0.0, 0.0], "qd": [1.0, 0.0]}"#);
+    let v = eval_json(&["eval", "double_pendulum", "--state", state.to_str().unwrap()]);
+    let tip = &v["sensors"]["tip"];
+    let jacobian = tip["jacobian"].as_array().unwrap();
+    assert_eq!(jacobian.len(), 6);
+    assert_eq!(jacobian[0].as_array().unwrap().len(), 2);
+    assert_eq!(tip["acceleration_bias"].as_array().unwrap().len(), 6);
+    // the tip at (0, 0, -(l1 + l2)) turning about +y at 1 rad/s: v_x = -1.7, a_z = +1.7
+    let vx = tip["velocity"][0].as_f64().unwrap();
+    assert!((vx + 1.7).abs() < 1e-12, "{vx}");
+    assert!((jacobian[0][0].as_f64().unwrap() + 1.7).abs() < 1e-12);
+    assert!((tip["acceleration_bias"][2].as_f64().unwrap() - 1.7).abs() < 1e-12);
+}
+
+#[test]
+fn eval_says_that_a_constant_parameter_needs_runtime_true() {
+    let path = temp_file("const_param.json", br#"{"params": {"l1": 2.0}}"#);
+    let o = tram(&["eval", "double_pendulum", "--state", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "error: parameter `l1` of model `double_pendulum` is a constant, folded into the equations: it cannot be set from --state\n  \
+         help: `l1 = { value = ..., runtime = true }` in the spec's [parameters] makes it a runtime input (then rebuild for the generated engine)\n"
+    );
+}
+
+#[test]
+fn eval_json_errors_print_their_position_once() {
+    let path = temp_file("syntax_once.json", b"{\"q\": [0.1,");
+    let o = tram(&["eval", "double_pendulum", "--state", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        format!("error: {}:1:11: EOF while parsing a value\n", path.display())
+    );
+}
+
+#[test]
+fn eval_bench_zero_is_an_error() {
+    let o = tram(&["eval", "double_pendulum", "--bench", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid value '0' for '--bench <BENCH>'"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn generate_to_a_path_that_cannot_be_written_exits_2() {
+    let o = tram(&[
+        "generate",
+        &model_file("free_body"),
+        "-o",
+        "/nonexistent/x.rs",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "error: cannot write /nonexistent/x.rs: No such file or directory (os error 2)\n"
+    );
+}
+
+#[test]
+fn check_of_a_missing_file_shows_no_position() {
+    let o = tram(&["check", "/nonexistent/model.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "/nonexistent/model.toml: error: cannot read `/nonexistent/model.toml`: No such file or directory (os error 2)\n1 error found\n"
+    );
+}
+
+#[test]
+fn check_warns_when_a_parameter_and_a_coordinate_share_a_name() {
+    let path = temp_file(
+        "shared_name.toml",
+        b"[parameters]\nq = 0.5\n\n[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = \"q\"\njoint = { motions = [{ rotate = \"y\", coordinate = \"q\" }] }\n",
+    );
+    let o = tram(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "{}: warning: model `shared_name`: parameter `q` and coordinate `q` share a name; expressions refer to the parameter only (rename one of them)\n",
+            path.display()
+        )
+    );
+}
+
+#[test]
+fn eval_help_says_what_bias_and_forces_mean() {
+    let o = tram(&["eval", "--help"]);
+    assert!(o.status.success());
+    assert!(
+        stdout(&o).contains("The equations of motion are M q'' = forces - bias."),
+        "{}",
+        stdout(&o)
+    );
+}

@@ -10,6 +10,7 @@ pub struct CheckArgs {
 
 pub fn run(args: &CheckArgs) -> Result<(), CliError> {
     let model = load(&args.file)?;
+    warn(&args.file, &model);
     let free = model.free_coordinates().len();
     let driven = model.driven_coordinates().len();
     let runtime = model.parameters.iter().filter(|p| p.runtime).count();
@@ -31,4 +32,11 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
 /// Loads and validates a spec file; diagnostics become an input error (exit 2).
 pub fn load(path: &Path) -> Result<model_spec::Model, CliError> {
     model_spec::load(path).map_err(|d| CliError::diagnostics(d.to_string()))
+}
+
+/// Prints the spec's warnings (valid, but likely mistakes) to stderr.
+pub fn warn(path: &Path, model: &model_spec::Model) {
+    for w in model.warnings() {
+        eprintln!("{}: warning: {w}", path.display());
+    }
 }

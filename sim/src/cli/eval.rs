@@ -38,9 +38,9 @@ pub struct EvalArgs {
     /// Default: generated for a compiled-in model, numeric for a spec file.
     #[arg(long, value_enum)]
     pub engine: Option<Engine>,
-    /// Time M and bias together over N evaluations with every available engine.
-    #[arg(long)]
-    pub bench: Option<usize>,
+    /// Time M and bias together over N evaluations (N >= 1) with every available engine.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub bench: Option<u64>,
     /// Assemble the state (solve the dependent coordinates and rates from the independent ones)
     /// and print the reduced equations M~ v'' = Q~, the multipliers and q''.
     #[arg(long)]
@@ -89,18 +89,18 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         ModelArg::File(_) => Engine::Numeric,
     });
     let model = make_engine(&arg, engine)?;
-    let mut state = read_state(args.state.as_ref(), model.as_ref())?;
+    let mut state = read_state(args.state.as_ref(), model.as_ref(), &arg)?;
     let reduced = if args.reduced {
         Some(reduce(model.as_ref(), &mut state, &args.independent)?)
     } else {
         None
     };
-    let mut out = evaluate(model.as_ref(), &state);
+    let mut out = evaluate(model.as_ref(), &state)?;
     if let Some(reduced) = reduced {
         out.extend(reduced);
     }
     if let Some(n) = args.bench {
-        out.insert("bench".into(), bench(&arg, &state, n.max(1))?);
+        out.insert("bench".into(), bench(&arg, &state, n as usize)?);
     }
     println!(
         "{}",
@@ -125,14 +125,24 @@ pub fn make_engine(arg: &ModelArg, engine: Engine) -> Result<Box<dyn Dynamics>, 
     })
 }
 
-fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, CliError> {
+fn read_state(
+    path: Option<&PathBuf>,
+    model: &dyn Dynamics,
+    arg: &ModelArg,
+) -> Result<State, CliError> {
     let file: StateFile = match path {
         None => StateFile::default(),
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .map_err(|e| CliError::input(format!("cannot read {}: {e}", p.display())))?;
             serde_json::from_str(&text).map_err(|e| {
-                CliError::input(format!("{}:{}:{}: {e}", p.display(), e.line(), e.column()))
+                CliError::input(format!(
+                    "{}:{}:{}: {}",
+                    p.display(),
+                    e.line(),
+                    e.column(),
+                    json_message(&e)
+                ))
             })?
         }
     };
@@ -155,6 +165,16 @@ fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, Cli
     let mut params = info.default_parameters();
     for (name, value) in file.params.unwrap_or_default() {
         let Some(k) = info.parameters.iter().position(|p| p.0 == name) else {
+            if let Ok(spec) = arg.spec()
+                && spec.parameters.iter().any(|p| p.name == name && !p.runtime)
+            {
+                return Err(CliError::input(format!(
+                    "parameter `{name}` of model `{}` is a constant, folded into the equations: \
+                     it cannot be set from --state\n  help: `{name} = {{ value = ..., runtime = true }}` \
+                     in the spec's [parameters] makes it a runtime input (then rebuild for the generated engine)",
+                    info.name
+                )));
+            }
             let known: Vec<&str> = info.parameters.iter().map(|p| p.0.as_str()).collect();
             return Err(CliError::input(format!(
                 "unknown runtime parameter `{name}` for model `{}` (runtime parameters: {})",
@@ -185,7 +205,9 @@ fn read_state(path: Option<&PathBuf>, model: &dyn Dynamics) -> Result<State, Cli
     })
 }
 
-fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
+/// Every output at `state`, as JSON; a non-finite value anywhere is an input error naming the
+/// output, its entry and the state (JSON has no NaN: it would print as `null`).
+fn evaluate(model: &dyn Dynamics, state: &State) -> Result<Map<String, Value>, CliError> {
     let info = model.info();
     let nq = info.nq();
     let x = state.inputs();
@@ -194,13 +216,68 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
     model.forces(&x, &mut forces);
     let mut sensors = vec![SensorKinematics::new(nq); info.sensors.len()];
     model.sensors(&x, &mut sensors);
+    let mut checks: Vec<(String, &[f64], usize)> = vec![
+        ("M".into(), &m, nq),
+        ("bias".into(), &bias, 0),
+        ("forces".into(), &forces, 0),
+    ];
+    for (name, s) in info.sensors.iter().zip(&sensors) {
+        let field = |f: &str| format!("sensors.{name}.{f}");
+        checks.extend([
+            (field("position"), &s.position[..], 0),
+            (field("rotation"), &s.rotation[..], 3),
+            (field("velocity"), &s.velocity[..], 0),
+            (field("angular_velocity"), &s.angular_velocity[..], 0),
+            (field("jacobian"), &s.jacobian[..], nq),
+            (field("acceleration_bias"), &s.acceleration_bias[..], 0),
+        ]);
+    }
+    let nc = model.constraint_count();
+    let mut c = ConstraintEval::new(nc, nq);
+    if nc > 0 {
+        model.constraints(&x, &mut c);
+        checks.extend([
+            ("phi".to_string(), &c.phi[..], 0),
+            ("phi_q".to_string(), &c.phi_q[..], nq),
+            ("phi_t".to_string(), &c.phi_t[..], 0),
+            ("gamma".to_string(), &c.gamma[..], 0),
+        ]);
+    }
+    for (what, values, columns) in &checks {
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            let entry = if *columns > 0 {
+                format!("{what}[{}][{}]", k / columns, k % columns)
+            } else {
+                format!("{what}[{k}]")
+            };
+            return Err(CliError::input(format!(
+                "model `{}`: {entry} is {} at the state {}\n  \
+                 help: the model or the state is out of the range of f64 (check masses, \
+                 lengths and stiffnesses of the spec, and the --state values)",
+                info.name,
+                values[k],
+                describe_state(info, state)
+            )));
+        }
+    }
     let sensor_json: Map<String, Value> = info
         .sensors
         .iter()
         .zip(&sensors)
         .map(|(name, s)| {
             let rotation: Vec<&[f64]> = s.rotation.chunks(3).collect();
-            (name.clone(), json!({"position": s.position, "rotation": rotation, "velocity": s.velocity, "angular_velocity": s.angular_velocity}))
+            let jacobian: Vec<&[f64]> = s.jacobian.chunks(nq.max(1)).collect();
+            (
+                name.clone(),
+                json!({
+                    "position": s.position,
+                    "rotation": rotation,
+                    "velocity": s.velocity,
+                    "angular_velocity": s.angular_velocity,
+                    "jacobian": jacobian,
+                    "acceleration_bias": s.acceleration_bias,
+                }),
+            )
         })
         .collect();
     let rows: Vec<&[f64]> = m.chunks(nq.max(1)).collect();
@@ -214,17 +291,39 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Map<String, Value> {
     out.insert("bias".into(), json!(bias));
     out.insert("forces".into(), json!(forces));
     out.insert("sensors".into(), Value::Object(sensor_json));
-    let nc = model.constraint_count();
     if nc > 0 {
-        let mut c = ConstraintEval::new(nc, nq);
-        model.constraints(&x, &mut c);
         let phi_q: Vec<&[f64]> = c.phi_q.chunks(nq.max(1)).collect();
         out.insert("phi".into(), json!(c.phi));
         out.insert("phi_q".into(), json!(phi_q));
         out.insert("phi_t".into(), json!(c.phi_t));
         out.insert("gamma".into(), json!(c.gamma));
     }
-    out
+    Ok(out)
+}
+
+/// `q = [..], qd = [..], t = .., params {..}` (and the driven inputs), for error messages.
+fn describe_state(info: &model_api::ModelInfo, state: &State) -> String {
+    let mut s = format!("q = {:?}, qd = {:?}, t = {}", state.q, state.qd, state.t);
+    if !info.parameters.is_empty() {
+        let params: Vec<String> = info
+            .parameters
+            .iter()
+            .zip(&state.params)
+            .map(|((name, _), v)| format!("{name} = {v}"))
+            .collect();
+        s += &format!(", params {{{}}}", params.join(", "));
+    }
+    if !state.driven.is_empty() {
+        s += &format!(", driven = {:?}", state.driven);
+    }
+    s
+}
+
+/// serde_json's message without its trailing " at line L column C" (printed in front already).
+fn json_message(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let tail = format!(" at line {} column {}", e.line(), e.column());
+    text.strip_suffix(&tail).unwrap_or(&text).to_string()
 }
 
 /// Assembles `state` in place (positions, then rates) and returns the reduced equations there.

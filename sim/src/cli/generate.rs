@@ -17,6 +17,7 @@ pub struct GenerateArgs {
 
 pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
     let model = super::check::load(&args.file)?;
+    super::check::warn(&args.file, &model);
     let generated = codegen::generate(&model, &args.file.display().to_string());
     match &args.output {
         Some(path) => super::write_atomically(path, generated.code.as_bytes())?,

@@ -53,7 +53,8 @@ impl fmt::Display for CliError {
     }
 }
 
-/// Writes a file under a temporary name, then renames it: no partial output on failure.
+/// Writes a file under a temporary name, then renames it: no partial output on failure. A path
+/// that cannot be written is an input error (exit 2).
 pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
     let name = path
         .file_name()
@@ -63,6 +64,7 @@ pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliE
         .and_then(|_| std::fs::rename(&tmp, path))
         .map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
-            CliError::failure(format!("cannot write {}: {e}", path.display()))
+            // the path was given by the user (`-o`): a bad path is bad input
+            CliError::input(format!("cannot write {}: {e}", path.display()))
         })
 }
