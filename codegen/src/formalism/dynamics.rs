@@ -173,7 +173,7 @@ impl<S: Real> SpatialInertia<S> {
         SpatialInertia {
             mass: m,
             first_moment: c.scale(m),
-            inertia: i_com.sub(&cx.mul(&cx).scale(m)),
+            inertia: upper_mirrored(i_com.sub(&cx.mul(&cx).scale(m))),
         }
     }
     fn add(&self, o: &Self) -> Self {
@@ -196,7 +196,7 @@ impl<S: Real> SpatialInertia<S> {
         SpatialInertia {
             mass: self.mass,
             first_moment: rh.add(p.scale(self.mass)),
-            inertia,
+            inertia: upper_mirrored(inertia),
         }
     }
     /// Momentum (moment about the origin, linear) of a unit motion of the joint.
@@ -213,6 +213,17 @@ impl<S: Real> SpatialInertia<S> {
             }
         }
     }
+}
+
+/// A symmetric matrix from its upper triangle: the lower entries, equal in exact arithmetic but
+/// written differently, are then not computed at all (a third of an inertia transform).
+fn upper_mirrored<S: Real>(m: Mat3<S>) -> Mat3<S> {
+    let u = m.0;
+    Mat3([
+        [u[0][0], u[0][1], u[0][2]],
+        [u[0][1], u[1][1], u[1][2]],
+        [u[0][2], u[1][2], u[2][2]],
+    ])
 }
 
 /// The mass matrix by the composite-rigid-body recursion: nq x nq, row-major, symmetric;
