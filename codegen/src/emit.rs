@@ -520,7 +520,10 @@ fn driven_source(i: u16, k: usize) -> TokenStream {
 /// `Literal::f64_unsuffixed` prints `{}`, which never uses an exponent: 1e-300 would take
 /// 302 characters, f64::MIN_POSITIVE 326.
 fn float_literal(x: f64) -> Literal {
-    assert!(x.is_finite() && x >= 0.0, "literal {x}: signs and non-finite values are emitted apart");
+    assert!(
+        x.is_finite() && x >= 0.0,
+        "literal {x}: signs and non-finite values are emitted apart"
+    );
     format!("{x:?}")
         .parse()
         .expect("Debug of a finite f64 is a Rust float literal")

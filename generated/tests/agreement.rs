@@ -426,7 +426,10 @@ fn every_entry_of_the_outputs_is_written() {
         let (from_nan, from_zero) = (run(f64::NAN), run(0.0));
         for (k, (a, b)) in from_nan.iter().zip(&from_zero).enumerate() {
             let same = a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-            assert!(same, "{name}: output {k} depends on the buffer's old contents: {a:?}");
+            assert!(
+                same,
+                "{name}: output {k} depends on the buffer's old contents: {a:?}"
+            );
         }
     }
 }
@@ -441,7 +444,11 @@ fn a_dense_mass_matrix_is_not_zero_filled_first() {
     )
     .code;
     assert_eq!(code.matches("m.fill(0.0)").count(), 0);
-    assert_eq!(code.matches("m[3] = ").count(), 2, "M22 in mass_matrix and in M+bias");
+    assert_eq!(
+        code.matches("m[3] = ").count(),
+        2,
+        "M22 in mass_matrix and in M+bias"
+    );
     // bogie_tree's M has structural zeros (the wheelsets do not couple): filled first
     let spec = generated::spec_path("bogie_tree").unwrap();
     let code = codegen::generate(

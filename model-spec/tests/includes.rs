@@ -201,14 +201,21 @@ fn a_part_included_several_times_reports_its_error_once_with_every_include() {
     let top = format!(
         "[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"w.toml\"\nprefix = \"a_\"\n\n[[include]]\nfile = \"w.toml\"\nprefix = \"b_\"\n\n[[include]]\nfile = \"w.toml\"\nprefix = \"c_\"\n"
     );
-    let d = dir("part-error-thrice", &[("top.toml", &top), ("w.toml", &part)]);
+    let d = dir(
+        "part-error-thrice",
+        &[("top.toml", &top), ("w.toml", &part)],
+    );
     let e = err(&d);
     assert_eq!(e.len(), 1, "{e:#?}");
     assert_eq!((e[0].line, e[0].column), (7, 10));
     let t = d.join("top.toml").display().to_string();
     assert_eq!(
         e[0].included_at,
-        [format!("{t}:10:8"), format!("{t}:14:8"), format!("{t}:18:8")]
+        [
+            format!("{t}:10:8"),
+            format!("{t}:14:8"),
+            format!("{t}:18:8")
+        ]
     );
     let text = e[0].to_string();
     assert!(
@@ -221,12 +228,17 @@ fn a_part_included_several_times_reports_its_error_once_with_every_include() {
 
 #[test]
 fn a_nested_part_names_the_outer_include_too() {
-    let top = format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"outer.toml\"\n");
+    let top =
+        format!("[parameters]\nunit_mass = 1\n\n{FRAME}\n[[include]]\nfile = \"outer.toml\"\n");
     let outer = "[[include]]\nfile = \"inner.toml\"\n";
     let inner = "[[body]]\nname = \"x\"\nparent = \"nowhere\"\nmass = 1\n";
     let d = dir(
         "nested-site",
-        &[("top.toml", &top), ("outer.toml", outer), ("inner.toml", inner)],
+        &[
+            ("top.toml", &top),
+            ("outer.toml", outer),
+            ("inner.toml", inner),
+        ],
     );
     let e = err(&d);
     assert_eq!(e.len(), 1, "{e:#?}");

@@ -525,7 +525,9 @@ fn a_parameter_and_a_coordinate_of_the_same_name_give_a_warning() {
     let model = parse(text, "test.toml", Path::new(".")).expect("valid");
     assert_eq!(
         model.warnings(),
-        ["model `test`: parameter `q` and coordinate `q` share a name; expressions refer to the parameter only (rename one of them)"]
+        [
+            "model `test`: parameter `q` and coordinate `q` share a name; expressions refer to the parameter only (rename one of them)"
+        ]
     );
     let fine = parse(
         &format!("[parameters]\nm = 1\n\n{BODY}"),

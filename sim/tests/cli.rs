@@ -232,7 +232,12 @@ fn eval_rejects_non_finite_outputs_naming_the_output_and_the_state() {
     );
     // rates of 1e300: the centrifugal terms overflow (inf - inf) in the generated code too
     let state = temp_file("fast.json", br#"{"qd": [1e300, 1e300]}"#);
-    let o = tram(&["eval", "double_pendulum", "--state", state.to_str().unwrap()]);
+    let o = tram(&[
+        "eval",
+        "double_pendulum",
+        "--state",
+        state.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
     assert!(
         stderr(&o).starts_with(
@@ -246,7 +251,12 @@ fn eval_rejects_non_finite_outputs_naming_the_output_and_the_state() {
 #[test]
 fn eval_prints_sensor_jacobians_and_acceleration_bias() {
     let state = temp_file("dp_rates.json", br#"{"q": [0.0, 0.0], "qd": [1.0, 0.0]}"#);
-    let v = eval_json(&["eval", "double_pendulum", "--state", state.to_str().unwrap()]);
+    let v = eval_json(&[
+        "eval",
+        "double_pendulum",
+        "--state",
+        state.to_str().unwrap(),
+    ]);
     let tip = &v["sensors"]["tip"];
     let jacobian = tip["jacobian"].as_array().unwrap();
     assert_eq!(jacobian.len(), 6);
@@ -278,7 +288,10 @@ fn eval_json_errors_print_their_position_once() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
         stderr(&o),
-        format!("error: {}:1:11: EOF while parsing a value\n", path.display())
+        format!(
+            "error: {}:1:11: EOF while parsing a value\n",
+            path.display()
+        )
     );
 }
 

@@ -243,23 +243,7 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Result<Map<String, Value>, C
             ("gamma".to_string(), &c.gamma[..], 0),
         ]);
     }
-    for (what, values, columns) in &checks {
-        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-            let entry = if *columns > 0 {
-                format!("{what}[{}][{}]", k / columns, k % columns)
-            } else {
-                format!("{what}[{k}]")
-            };
-            return Err(CliError::input(format!(
-                "model `{}`: {entry} is {} at the state {}\n  \
-                 help: the model or the state is out of the range of f64 (check masses, \
-                 lengths and stiffnesses of the spec, and the --state values)",
-                info.name,
-                values[k],
-                describe_state(info, state)
-            )));
-        }
-    }
+    check_finite(info, state, &checks)?;
     let sensor_json: Map<String, Value> = info
         .sensors
         .iter()
@@ -299,6 +283,33 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Result<Map<String, Value>, C
         out.insert("gamma".into(), json!(c.gamma));
     }
     Ok(out)
+}
+
+/// An input error for the first non-finite entry of the named outputs (`columns` > 0: a
+/// row-major matrix of that width, named by row and column).
+fn check_finite(
+    info: &model_api::ModelInfo,
+    state: &State,
+    outputs: &[(String, &[f64], usize)],
+) -> Result<(), CliError> {
+    for (what, values, columns) in outputs {
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            let entry = if *columns > 0 {
+                format!("{what}[{}][{}]", k / columns, k % columns)
+            } else {
+                format!("{what}[{k}]")
+            };
+            return Err(CliError::input(format!(
+                "model `{}`: {entry} is {} at the state {}\n  \
+                 help: the model or the state is out of the range of f64 (check masses, \
+                 lengths and stiffnesses of the spec, and the --state values)",
+                info.name,
+                values[k],
+                describe_state(info, state)
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// `q = [..], qd = [..], t = .., params {..}` (and the driven inputs), for error messages.
