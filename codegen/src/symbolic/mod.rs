@@ -153,6 +153,10 @@ impl Graph {
     pub fn nodes(&self) -> &[Node] {
         &self.nodes
     }
+    /// The handle of every node, in id order (as [`Graph::nodes`]).
+    pub fn handles(&self) -> impl Iterator<Item = Sym> + use<> {
+        (0..self.nodes.len() as u32).map(Sym)
+    }
 
     /// The constant value of `s`, if it is a constant.
     pub fn constant(&self, s: Sym) -> Option<f64> {
