@@ -39,6 +39,7 @@ pub fn read(path: &Path) -> Result<SweepFile, Diagnostics> {
             help: None,
             source_line: None,
             width: 1,
+            included_at: Vec::new(),
         }])
     })?;
     parse(&name, &text)
@@ -194,6 +195,7 @@ impl Errors<'_> {
             help,
             source_line,
             width,
+            included_at: Vec::new(),
         });
     }
 
