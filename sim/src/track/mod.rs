@@ -667,6 +667,11 @@ fn foot_on_circle(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) -
 /// f' = -1 + kappa (p - r) . n, safeguarded by bisection on the piece (f falls through the foot
 /// for points nearer than the radius of curvature).
 fn foot_on_clothoid(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) -> f64 {
+    clothoid_foot(seg, point, lower, upper).0
+}
+
+/// [`foot_on_clothoid`] with the count of its iterations.
+fn clothoid_foot(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64) -> (f64, usize) {
     let f = |sigma: f64| {
         let theta = seg.heading_at(sigma);
         (point - seg.position_at(sigma)).dot(&Vector2::new(theta.cos(), theta.sin()))
@@ -674,16 +679,16 @@ fn foot_on_clothoid(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64)
     let (mut lo, mut hi) = (lower, upper);
     let (f_lo, f_hi) = (f(lo), f(hi));
     if f_lo <= 0.0 {
-        return lo;
+        return (lo, 0);
     }
     if f_hi >= 0.0 {
-        return hi;
+        return (hi, 0);
     }
     let mut sigma = (lo + f_lo).clamp(lo, hi);
-    for _ in 0..60 {
+    for iteration in 1..=60 {
         let value = f(sigma);
         if value == 0.0 {
-            return sigma; // exactly the foot (e.g. a point made by `frame(s)`)
+            return (sigma, iteration); // exactly the foot (e.g. a point made by `frame(s)`)
         }
         if value > 0.0 {
             lo = sigma;
@@ -699,16 +704,38 @@ fn foot_on_clothoid(seg: &Segment, point: &Vector2<f64>, lower: f64, upper: f64)
             next = 0.5 * (lo + hi);
         }
         if (next - sigma).abs() < 1e-13 * (1.0 + sigma.abs()) {
-            return next;
+            return (next, iteration);
         }
         sigma = next;
     }
-    sigma
+    (sigma, 60)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Newton finds the foot on a clothoid in a few steps (the bisection is only its safeguard):
+    /// points up to 2 m either side of the study's transition, along all of it, whose foot is
+    /// known (they lie on the normal there) converge to it to 1e-9 m in at most 4 iterations.
+    #[test]
+    fn clothoid_foot_is_found_by_newton_in_a_few_steps() {
+        let track = Track::study();
+        let seg = track.segments()[1];
+        assert!(matches!(seg.kind, SegmentKind::Transition { .. }));
+        let mut most = 0;
+        for along in [0.2, 1.0, 2.5, 3.5, 5.0, 6.8] {
+            for offset in [-2.0, -0.75, -0.01, 0.01, 0.75, 2.0] {
+                let theta = seg.heading_at(along);
+                let normal = Vector2::new(-theta.sin(), theta.cos());
+                let point = seg.position_at(along) + offset * normal;
+                let (foot, iterations) = clothoid_foot(&seg, &point, 0.0, seg.length);
+                assert!((foot - along).abs() < 1e-9, "{along} {offset}: {foot}");
+                most = most.max(iterations);
+            }
+        }
+        assert!(most <= 4, "{most} iterations");
+    }
 
     /// The series against the library's sine and cosine over the range the panels use.
     #[test]
