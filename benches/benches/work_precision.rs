@@ -2,8 +2,10 @@
 //! point is a whole 8 s run). For each bogie a reference run (Dormand-Prince at rtol 1e-10), then
 //! both integrators at several tolerances: the error is the largest deviation of any wheel force
 //! (tread, flange, groove) from the reference over all output times (every 10 ms), over the
-//! largest force of the reference; the work is the run's wall time (best of 3) and its count of
-//! right-hand sides. Prints a markdown table and writes `target/work_precision.svg`.
+//! largest force of the reference; the work is the run's CPU time (this thread's, best of 3, so
+//! that other jobs on the machine do not count; the wall time where Linux's schedstat is
+//! missing) and its count of right-hand sides. Prints a markdown table, the cost ratio of the two
+//! integrators at equal accuracy, and writes `target/work_precision.svg`.
 //!
 //! `cargo bench -p benches --bench work_precision`
 use sim::run::{RunStatus, run};
@@ -11,12 +13,57 @@ use sim::scenario::{Method, Scenario, ScenarioRequest};
 use sim::vehicle::{Sample, layout};
 use std::time::Instant;
 
+/// CPU time of this thread so far (s), from `/proc/thread-self/schedstat` (its first field is
+/// the time on the CPU in ns); `None` where there is no such file.
+fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Seconds `work` takes: this thread's CPU time, or the wall time without schedstat.
+fn timed(work: impl FnOnce()) -> f64 {
+    let (cpu, wall) = (thread_cpu_seconds(), Instant::now());
+    work();
+    match (cpu, thread_cpu_seconds()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall.elapsed().as_secs_f64(),
+    }
+}
+
+/// The explicit method's cost over the implicit one's at the explicit points' accuracies, the
+/// implicit cost interpolated in log-log between its points (none outside their range).
+fn ratios_at_equal_accuracy(points: &[Point], model: &str) -> Vec<(f64, f64, f64)> {
+    let of = |m: Method| -> Vec<&Point> {
+        let mut v: Vec<&Point> = points
+            .iter()
+            .filter(|p| p.model == model && p.method == m)
+            .collect();
+        v.sort_by(|a, b| a.error.total_cmp(&b.error));
+        v
+    };
+    let (implicit, explicit) = (of(Method::Implicit), of(Method::Explicit));
+    explicit
+        .iter()
+        .filter_map(|e| {
+            let pair = implicit
+                .windows(2)
+                .find(|w| w[0].error <= e.error && e.error <= w[1].error)?;
+            let (a, b) = (pair[0], pair[1]);
+            let f = (e.error.ln() - a.error.ln()) / (b.error.ln() - a.error.ln());
+            let cost = (a.cpu.ln() + f * (b.cpu.ln() - a.cpu.ln())).exp();
+            Some((e.error, e.cpu, cost))
+        })
+        .collect()
+}
+
 struct Point {
     model: &'static str,
     method: Method,
     rtol: f64,
     error: f64,
-    wall: f64,
+    /// Seconds of CPU (or wall) time, best of 3.
+    cpu: f64,
     rhs: usize,
     steps: usize,
 }
@@ -39,9 +86,10 @@ fn samples(scenario: &Scenario, model: &str) -> (Vec<Sample>, f64, usize, usize)
     let mut counts = (0, 0);
     for _ in 0..3 {
         out.clear();
-        let start = Instant::now();
-        let report = run(scenario, &vehicle, &mut out, &mut |_| {});
-        best = best.min(start.elapsed().as_secs_f64());
+        let mut report = None;
+        let seconds = timed(|| report = Some(run(scenario, &vehicle, &mut out, &mut |_| {})));
+        let report = report.expect("the run returns");
+        best = best.min(seconds);
         assert_eq!(
             report.status,
             RunStatus::Completed,
@@ -78,7 +126,7 @@ fn main() {
                 s.integrator.method = method;
                 s.integrator.rtol = rtol;
                 s.integrator.atol = rtol * 1e-2;
-                let (out, wall, rhs, steps) = samples(&s, model);
+                let (out, cpu, rhs, steps) = samples(&s, model);
                 let error = out
                     .iter()
                     .zip(&exact)
@@ -91,14 +139,14 @@ fn main() {
                     .fold(0.0f64, f64::max)
                     / scale;
                 eprintln!(
-                    "{model} {method:?} rtol {rtol:e}: error {error:.2e}, {wall:.3} s, {rhs} rhs, {steps} steps"
+                    "{model} {method:?} rtol {rtol:e}: error {error:.2e}, {cpu:.3} s, {rhs} rhs, {steps} steps"
                 );
                 points.push(Point {
                     model,
                     method,
                     rtol,
                     error,
-                    wall,
+                    cpu,
                     rhs,
                     steps,
                 });
@@ -106,7 +154,7 @@ fn main() {
         }
     }
     println!(
-        "| bogie | integrator | rtol | force error / peak | wall (s) | right-hand sides | steps |"
+        "| bogie | integrator | rtol | force error / peak | CPU (s) | right-hand sides | steps |"
     );
     println!("|---|---|---|---|---|---|---|");
     for p in &points {
@@ -120,10 +168,21 @@ fn main() {
             },
             p.rtol,
             p.error,
-            p.wall,
+            p.cpu,
             p.rhs,
             p.steps
         );
+    }
+    println!();
+    println!("| bogie | force error / peak | DOPRI5 CPU (s) | BDF CPU at that error (s) | ratio |");
+    println!("|---|---|---|---|---|");
+    for model in ["bw", "bi", "ba"] {
+        for (error, explicit, implicit) in ratios_at_equal_accuracy(&points, model) {
+            println!(
+                "| {model} | {error:.1e} | {explicit:.3} | {implicit:.3} | {:.1} |",
+                explicit / implicit
+            );
+        }
     }
     std::fs::write(
         concat!(env!("CARGO_MANIFEST_DIR"), "/../target/work_precision.svg"),
@@ -162,7 +221,7 @@ fn svg(points: &[Point]) -> String {
         );
     }
     o += &format!(
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">wall time of the 8 s run (s)</text>\n",
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">CPU time of the 8 s run (s)</text>\n",
         (left + w - right) / 2.0,
         h - 15.0
     );
@@ -181,7 +240,7 @@ fn svg(points: &[Point]) -> String {
             let line: Vec<String> = points
                 .iter()
                 .filter(|p| p.model == model && p.method == method)
-                .map(|p| format!("{:.1},{:.1}", px(p.wall), py(p.error)))
+                .map(|p| format!("{:.1},{:.1}", px(p.cpu), py(p.error)))
                 .collect();
             o += &format!(
                 "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" stroke-dasharray=\"{dash}\"/>\n",
@@ -193,7 +252,7 @@ fn svg(points: &[Point]) -> String {
             {
                 o += &format!(
                     "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{colour}\"/>\n",
-                    px(p.wall),
+                    px(p.cpu),
                     py(p.error)
                 );
             }

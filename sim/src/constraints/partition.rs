@@ -150,3 +150,42 @@ fn deficiency(
         condition,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// The equations of a rank loss are read from the record of row operations, row swaps
+    /// included: the third equation is twice the second, whose largest entry is the first pivot
+    /// (so rows 0 and 1 swap); the vanishing combination is e2 - e1, equations 1 and 2, not 0.
+    #[test]
+    fn a_rank_loss_names_its_equations_through_a_row_swap() {
+        #[rustfmt::skip]
+        let phi_q = DMatrix::from_row_slice(3, 4, &[
+            0.2, 0.3, 1.0, 0.0,
+            1.0, 0.5, 0.0, 0.2,
+            2.0, 1.0, 0.0, 0.4,
+        ]);
+        let mut jac = ScaledJacobian::new(3, 4);
+        jac.load(&phi_q);
+        let mut chooser = Chooser::new(3, 4);
+        let (mut dependent, mut independent) = (Vec::new(), Vec::new());
+        let Err(loss) = chooser.choose(&jac, &[false; 4], 1e-10, &mut dependent, &mut independent)
+        else {
+            panic!("the rank is 2");
+        };
+        assert_eq!(loss.equations, vec![1, 2]);
+        assert_eq!(loss.condition, f64::INFINITY);
+        // Without the third equation: full rank, pivots in columns 0 (first) and 2.
+        let mut jac = ScaledJacobian::new(2, 4);
+        jac.load(&phi_q.rows(0, 2).into_owned());
+        chooser
+            .choose(&jac, &[false; 4], 1e-10, &mut dependent, &mut independent)
+            .unwrap_or_else(|_| panic!("full rank"));
+        assert_eq!(
+            (dependent.as_slice(), independent.as_slice()),
+            (&[0, 2][..], &[1, 3][..])
+        );
+    }
+}
