@@ -9,8 +9,10 @@ pub mod engines;
 pub mod equations;
 pub mod formalism;
 pub mod info;
+pub mod size;
 pub mod symbolic;
 
 pub use emit::{GeneratedSource, Stats, generate};
 pub use engines::{interpreted::InterpretedModel, numeric::NumericModel};
 pub use equations::Equations;
+pub use size::size_warning;

@@ -135,6 +135,51 @@ fn every_model_is_compiled_in() {
     }
 }
 
+/// `[model] build = false` leaves a model out of the crate and lists it in `LEFT_OUT`; every
+/// other model file is compiled in. (Unless the build asked for more with TRAM_MODELS.)
+#[test]
+fn models_with_build_false_are_left_out_and_the_others_compiled_in() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec/models");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    let left_out: Vec<&str> = generated::LEFT_OUT.iter().map(|m| m.0).collect();
+    assert!(left_out.contains(&"left_out"), "{left_out:?}");
+    assert!(!generated::names().contains(&"left_out"));
+    if option_env!("TRAM_MODELS").is_some_and(|s| !s.trim().is_empty()) {
+        return;
+    }
+    for file in files {
+        let m = model_spec::load(&file).unwrap();
+        let compiled = generated::names().contains(&m.name.as_str());
+        assert_eq!(compiled, m.build, "{}", file.display());
+        assert_eq!(left_out.contains(&m.name.as_str()), !m.build, "{}", file.display());
+    }
+}
+
+/// Models left out of the build are not generated, but their spec must still mean the same to
+/// the two engines that read it: numeric against interpreted.
+#[test]
+fn numeric_and_interpreted_agree_on_the_models_left_out() {
+    for &(name, spec) in generated::LEFT_OUT {
+        let spec = model_spec::load(spec.as_ref()).expect("left-out spec loads");
+        let numeric = NumericModel::new(spec.clone());
+        let interpreted = InterpretedModel::new(&spec);
+        let mut rng = Rng(7);
+        for _ in 0..20 {
+            let s = State::random(&numeric, &mut rng);
+            let x = s.inputs();
+            let reference = outputs(&numeric, &x);
+            for ((what, a), (_, b)) in outputs(&interpreted, &x).iter().zip(&reference) {
+                assert_close(a, b, 1e-10, &format!("{name}: interpreted {what}"));
+            }
+        }
+    }
+}
+
 #[test]
 fn generated_numeric_and_interpreted_agree_on_every_model() {
     for name in generated::names() {

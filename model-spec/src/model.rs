@@ -313,6 +313,9 @@ pub struct Model {
     pub sensors: Vec<Sensor>,
     pub forces: Vec<ForceElement>,
     pub constraints: Vec<Constraint>,
+    /// Whether `generated/build.rs` compiles the model into the `generated` crate
+    /// (`[model] build = false` leaves it out; it can still be checked and generated).
+    pub build: bool,
 }
 
 impl Model {

@@ -45,6 +45,7 @@ pub struct File {
 pub struct ModelSection {
     pub name: Option<S<String>>,
     pub gravity: Option<Vec3>,
+    pub build: Option<S<bool>>,
 }
 
 /// A parameter value: `1.0`, `"l1 / 2"` or `{ value = ..., runtime = true }`.

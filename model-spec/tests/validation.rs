@@ -537,3 +537,22 @@ fn a_parameter_and_a_coordinate_of_the_same_name_give_a_warning() {
     .expect("valid");
     assert!(fine.warnings().is_empty());
 }
+
+#[test]
+fn build_flag_defaults_to_true_and_can_leave_a_model_out() {
+    let m = parse(BODY, "test.toml", Path::new(".")).unwrap();
+    assert!(m.build);
+    let text = format!("[model]\nbuild = false\n\n{BODY}");
+    assert!(!parse(&text, "test.toml", Path::new(".")).unwrap().build);
+    let text = format!("[model]\nbuild = true\n\n{BODY}");
+    assert!(parse(&text, "test.toml", Path::new(".")).unwrap().build);
+}
+
+#[test]
+fn build_flag_must_be_a_boolean() {
+    let text = format!("[model]\nbuild = \"no\"\n\n{BODY}");
+    let e = errors(&text);
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert_eq!((e[0].line, e[0].column), (2, 9), "{}", e[0]);
+    assert!(e[0].message.contains("bool"), "{}", e[0]);
+}

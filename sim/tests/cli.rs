@@ -66,6 +66,87 @@ fn models_lists_every_compiled_model_with_its_dof() {
     );
 }
 
+/// A model with `[model] build = false` is not compiled in: `tram models` lists it apart (with
+/// its DOF from the spec), `tram eval NAME` says how to reach it, and `tram check` and
+/// `tram generate` take its file as any other.
+#[test]
+fn a_model_left_out_of_the_build_is_listed_apart_and_still_checks_and_generates() {
+    let out = stdout(&tram(&["models"]));
+    let (compiled, apart) = out
+        .split_once("left out of this build")
+        .unwrap_or_else(|| panic!("no left-out section: {out}"));
+    assert!(!compiled.contains("left_out"), "{out}");
+    let line = apart
+        .lines()
+        .find(|l| l.starts_with("left_out "))
+        .unwrap_or_else(|| panic!("left_out not listed apart: {out}"));
+    let fields: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(&fields[1..4], &["1", "0", "1"], "{line}");
+
+    let o = tram(&["eval", "left_out"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("left out of this build"), "{}", stderr(&o));
+
+    let file = model_file("left_out");
+    let o = tram(&["check", &file]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("ok: model `left_out`, 1 bodies, 1 DOF"), "{text}");
+    assert!(text.contains("left out of the default build"), "{text}");
+
+    let o = tram(&["generate", &file, "--stats"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("pub struct LeftOut"), "{}", stdout(&o));
+    let o = tram(&["eval", &file, "--engine", "numeric"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A dense spatial chain of `n` bodies on three rotations each (docs/performance.md, "Model
+/// size").
+fn dense_chain(n: usize) -> String {
+    let mut s = String::from("[model]\nbuild = false\n\n");
+    for i in 0..n {
+        let parent = if i == 0 { "ground".to_string() } else { format!("b{}", i - 1) };
+        let position = if i == 0 { "[0, 0, 0]" } else { "[0.1, 0.05, -0.5]" };
+        s += &format!(
+            "[[body]]\nname = \"b{i}\"\nparent = \"{parent}\"\nmass = 1.5\ncom = [0.02, 0.01, -0.25]\n\
+             inertia = {{ ixx = 0.05, iyy = 0.06, izz = 0.02, ixy = 0.003 }}\n\
+             joint = {{ position = {position}, motions = [{{ rotate = \"z\", coordinate = \"q{i}z\" }}, \
+             {{ rotate = \"y\", coordinate = \"q{i}y\" }}, {{ rotate = \"x\", coordinate = \"q{i}x\" }}] }}\n\n"
+        );
+    }
+    s
+}
+
+/// The size warning of `tram generate --stats`: a dense 48-coordinate chain (21 675
+/// operations in M with bias) is past the compile threshold, bogie_tree (857) and a
+/// 24-coordinate chain (6 163) are not.
+#[test]
+fn generate_stats_warn_when_the_model_compiles_slowly() {
+    let big = temp_file("chain16.toml", dense_chain(16).as_bytes());
+    let code = big.with_extension("rs");
+    let o = tram(&["generate", big.to_str().unwrap(), "--stats", "-o", code.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let warning = out
+        .lines()
+        .find(|l| l.starts_with("warning: "))
+        .unwrap_or_else(|| panic!("no warning: {out}"));
+    assert!(
+        warning.contains("model `chain16`: mass_matrix_and_bias has 21675 operations (more than 20000)"),
+        "{warning}"
+    );
+    assert!(warning.contains("compiles slowly"), "{warning}");
+    assert!(!warning.contains("slower than the numeric engine"), "{warning}");
+    let small = temp_file("chain8.toml", dense_chain(8).as_bytes());
+    for file in [small.to_str().unwrap().to_string(), model_file("bogie_tree")] {
+        let o = tram(&["generate", &file, "--stats", "-o", code.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(!stdout(&o).contains("warning"), "{file}: {}", stdout(&o));
+        assert!(stdout(&o).contains("mass_matrix_and_bias"), "{}", stdout(&o));
+    }
+}
+
 #[test]
 fn check_accepts_a_valid_file_with_a_summary() {
     let o = tram(&["check", &model_file("bogie_tree")]);

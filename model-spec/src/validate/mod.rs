@@ -74,6 +74,11 @@ pub fn validate(
         sensors,
         forces,
         constraints,
+        build: flat
+            .model
+            .as_ref()
+            .and_then(|m| m.get_ref().build.as_ref())
+            .is_none_or(|b| *b.get_ref()),
     })
 }
 

@@ -26,6 +26,14 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
         model.parameters.len(),
         runtime
     );
+    if !model.build {
+        println!(
+            "{}: left out of the default build ([model] build = false): not compiled into `generated`; \
+             evaluate it with `tram eval FILE --engine numeric`, or build it with TRAM_MODELS={}",
+            args.file.display(),
+            model.name
+        );
+    }
     Ok(())
 }
 

@@ -10,7 +10,8 @@ pub struct GenerateArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Print lines and operation counts per generated function (to stderr when the code goes
-    /// to stdout).
+    /// to stdout), and a warning when the model is past the size where its generated code
+    /// compiles slowly or runs slower than the numeric engine (docs/performance.md).
     #[arg(long)]
     pub stats: bool,
 }
@@ -24,7 +25,10 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
         None => print!("{}", generated.code),
     }
     if args.stats {
-        let table: String = generated.stats.iter().map(|s| format!("{s}\n")).collect();
+        let mut table: String = generated.stats.iter().map(|s| format!("{s}\n")).collect();
+        if let Some(w) = codegen::size_warning(&model.name, &generated.stats) {
+            table += &format!("warning: {w}\n");
+        }
         if args.output.is_some() {
             print!("{table}")
         } else {

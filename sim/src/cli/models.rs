@@ -35,6 +35,29 @@ pub fn run(args: &ModelsArgs) -> Result<(), CliError> {
         }
     }
     println!("(bw, bi, ba: the constraints include the four tread contacts, added at run time)");
+    if !generated::LEFT_OUT.is_empty() {
+        println!(
+            "\nleft out of this build ([model] build = false; `tram check FILE`, `tram eval FILE --engine numeric`, or rebuild with TRAM_MODELS=NAME):"
+        );
+        for &(name, spec) in generated::LEFT_OUT {
+            // The spec is read again here, so the figures are those of the file as it is now.
+            match model_spec::load(std::path::Path::new(spec)) {
+                Ok(m) => {
+                    let free = m.free_coordinates().len();
+                    let constraints = m.constraint_equations();
+                    println!(
+                        "{:<20} {:>4} {:>11} {:>4}  {}",
+                        name,
+                        free,
+                        constraints,
+                        free.saturating_sub(constraints),
+                        spec
+                    );
+                }
+                Err(_) => println!("{name:<20} (its spec no longer checks: `tram check {spec}`)"),
+            }
+        }
+    }
     Ok(())
 }
 
@@ -52,6 +75,12 @@ impl ModelArg {
         let path = std::path::Path::new(arg);
         if path.exists() || arg.ends_with(".toml") {
             return Ok(ModelArg::File(path.to_path_buf()));
+        }
+        if let Some(&(name, spec)) = generated::LEFT_OUT.iter().find(|m| m.0 == arg) {
+            return Err(CliError::input(format!(
+                "model `{name}` is left out of this build ([model] build = false): pass its file \
+                 {spec} (with --engine numeric or interpreted), or rebuild with TRAM_MODELS={name}"
+            )));
         }
         Err(CliError::input(format!(
             "unknown model `{arg}`: not a compiled-in model ({}) nor a spec file",
