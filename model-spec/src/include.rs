@@ -7,56 +7,116 @@
 //! - a name the part refers to is looked up with the innermost prefix first, then outwards,
 //!   so a part may refer to bodies and parameters of the file that includes it;
 //! - `parameters = { ... }` at the include site replace the part's own parameter values;
-//!   the replacement is an expression of the including file (its names, its scope).
+//!   the replacement is an expression of the including file (its names, its scope);
+//! - `bodies = { ... }` at the include site bind the bodies the part refers to (and does not
+//!   define) to bodies of the including file: a binding is looked up before the outer scopes.
 
 use crate::diagnostic::{FileId, Sink, Sources, hint};
 use crate::raw::{self, S, Scalar};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
-/// Where names are defined and looked up.
-#[derive(Debug, Clone, PartialEq)]
+/// Where names are defined and looked up: one scope per included file, linked to the scope of
+/// the file that includes it.
+#[derive(Debug)]
 pub struct Scope {
     /// Prepended to every name defined here.
     pub prefix: String,
-    /// Prefixes to try when resolving a reference, innermost first, ending with "".
-    pub chain: Vec<String>,
+    /// The scope of the including file (`None` for the top file).
+    pub outer: Option<Rc<Scope>>,
+    /// Bodies the include binds (`bodies = { frame = "front_frame" }`): a name the part refers
+    /// to, and the body of the including file it stands for.
+    pub bodies: Vec<BodyBinding>,
+}
+
+/// One entry of an include's `bodies = { ... }`.
+#[derive(Debug)]
+pub struct BodyBinding {
+    /// The name as the part refers to it.
+    pub key: S<String>,
+    /// The body it stands for, a name of the including file (its scope: the part's outer one).
+    pub target: S<String>,
+    /// The including file (where the binding is written).
+    pub file: FileId,
+    /// The part the include brings in.
+    pub part: FileId,
+    /// Set by validation once the body names are known.
+    pub resolved: RefCell<Option<Bound>>,
+    /// Whether some reference of the part went through the binding.
+    pub used: Cell<bool>,
+}
+
+/// What a body reference resolves to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Bound {
+    Ground,
+    /// The full name of a body.
+    Body(String),
+    /// The reference went through a binding whose error has been reported.
+    Broken,
 }
 
 impl Scope {
     pub fn root() -> Scope {
         Scope {
             prefix: String::new(),
-            chain: vec![String::new()],
+            outer: None,
+            bodies: Vec::new(),
         }
     }
-    fn child(&self, prefix: &str) -> Scope {
-        let full = format!("{}{}", self.prefix, prefix);
-        let mut chain = vec![full.clone()];
-        chain.extend(self.chain.iter().filter(|p| **p != full).cloned());
+    fn child(outer: &Rc<Scope>, prefix: &str, bodies: Vec<BodyBinding>) -> Scope {
         Scope {
-            prefix: full,
-            chain,
+            prefix: format!("{}{}", outer.prefix, prefix),
+            outer: Some(outer.clone()),
+            bodies,
         }
+    }
+    /// This scope and the ones that include it, innermost first.
+    fn chain(&self) -> impl Iterator<Item = &Scope> {
+        std::iter::successors(Some(self), |s| s.outer.as_deref())
     }
     pub fn define(&self, name: &str) -> String {
         format!("{}{}", self.prefix, name)
     }
-    /// The first of the candidate full names for which `exists` holds.
+    /// The first of the candidate full names for which `exists` holds: the name with this
+    /// scope's prefix, then with the prefixes of the including scopes, outwards.
     pub fn resolve(&self, name: &str, exists: impl Fn(&str) -> bool) -> Option<String> {
-        self.chain
-            .iter()
-            .map(|p| format!("{p}{name}"))
+        self.chain()
+            .map(|s| format!("{}{name}", s.prefix))
             .find(|n| exists(n))
+    }
+    /// A body reference: as [`Scope::resolve`], except that at each level an include's binding
+    /// of the name is taken before looking further out (a part's own bodies still win).
+    /// `"ground"` is the caller's to handle.
+    pub fn resolve_body(&self, name: &str, exists: impl Fn(&str) -> bool) -> Option<Bound> {
+        for s in self.chain() {
+            let full = format!("{}{name}", s.prefix);
+            if exists(&full) {
+                return Some(Bound::Body(full));
+            }
+            if let Some(b) = s.bodies.iter().find(|b| b.key.get_ref() == name) {
+                b.used.set(true);
+                return Some(b.resolved.borrow().clone().unwrap_or(Bound::Broken));
+            }
+        }
+        None
+    }
+    /// Whether `self` is `other` or a scope inside it.
+    pub fn within(&self, other: &Scope) -> bool {
+        self.chain().any(|s| std::ptr::eq(s, other))
     }
     /// Names as they could be written in this scope, for "did you mean" hints.
     pub fn visible<'a>(&self, names: impl Iterator<Item = &'a str>) -> Vec<String> {
         let mut out = Vec::new();
         for n in names {
-            if let Some(p) = self.chain.iter().find(|p| n.starts_with(p.as_str())) {
-                out.push(n[p.len()..].to_string());
+            if let Some(s) = self.chain().find(|s| n.starts_with(s.prefix.as_str())) {
+                out.push(n[s.prefix.len()..].to_string());
             }
+        }
+        for s in self.chain() {
+            out.extend(s.bodies.iter().map(|b| b.key.get_ref().clone()));
         }
         out
     }
@@ -92,6 +152,8 @@ pub struct Flat {
     pub sensors: Vec<Item<raw::Sensor>>,
     pub forces: Vec<Item<raw::Force>>,
     pub constraints: Vec<Item<raw::Constraint>>,
+    /// The scopes of includes that bind bodies, outer includes before the ones inside them.
+    pub bound_scopes: Vec<Rc<Scope>>,
 }
 
 struct Override {
@@ -352,7 +414,24 @@ impl Loader<'_> {
                 "a prefix may contain only letters, digits and _",
             );
         }
-        let child = Rc::new(scope.child(&prefix));
+        let bodies: Vec<BodyBinding> = inc
+            .bodies
+            .0
+            .into_iter()
+            .map(|(key, target)| BodyBinding {
+                key,
+                target,
+                file,
+                part: id,
+                resolved: RefCell::new(None),
+                used: Cell::new(false),
+            })
+            .collect();
+        let bound = !bodies.is_empty();
+        let child = Rc::new(Scope::child(&scope, &prefix, bodies));
+        if bound {
+            self.flat.bound_scopes.push(child.clone());
+        }
         let overrides = inc
             .parameters
             .0

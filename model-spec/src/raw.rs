@@ -62,6 +62,9 @@ pub struct Include {
     pub prefix: Option<S<String>>,
     #[serde(default)]
     pub parameters: Entries<Param>,
+    /// Bodies the part refers to, bound to bodies of the including file.
+    #[serde(default)]
+    pub bodies: Entries<String>,
 }
 
 #[derive(Debug, Deserialize)]

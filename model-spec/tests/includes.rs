@@ -271,3 +271,244 @@ fn a_file_that_cannot_be_read_has_no_position() {
     );
     assert!(!text.contains(":0:0"), "{text}");
 }
+
+// ---- bodies bound at the include site (`bodies = { ... }`) -------------------------------
+
+/// A part that hangs from a body it does not define (`frame`) and ties itself to another
+/// (`coach`) by a spring.
+const HUNG: &str = "\
+[[body]]
+name = \"axle\"
+parent = \"frame\"
+mass = 1
+joint = { motions = [{ rotate = \"y\", coordinate = \"spin\" }] }
+
+[[sensor]]
+name = \"at_frame\"
+body = \"frame\"
+
+[[force]]
+name = \"tie\"
+type = \"spring_damper\"
+a = { body = \"coach\", position = [0, 0, 1] }
+b = { body = \"axle\" }
+stiffness = 10
+free_length = 1
+";
+
+const TWO_FRAMES: &str = "\
+[[body]]
+name = \"f1\"
+parent = \"ground\"
+mass = 10
+
+[[body]]
+name = \"f2\"
+parent = \"f1\"
+mass = 10
+joint = { motions = [{ translate = \"x\", coordinate = \"x2\" }] }
+
+[[body]]
+name = \"c\"
+parent = \"ground\"
+mass = 5
+";
+
+fn body<'m>(m: &'m Model, id: Option<usize>) -> &'m str {
+    id.map_or("ground", |i| m.bodies[i].name.as_str())
+}
+
+fn spring_ends(m: &Model, name: &str) -> (String, String) {
+    m.forces
+        .iter()
+        .find_map(|f| match f {
+            model_spec::ForceElement::SpringDamper { name: n, a, b, .. } if n == name => {
+                Some((body(m, a.body).to_string(), body(m, b.body).to_string()))
+            }
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no spring {name}"))
+}
+
+fn parent_of<'m>(m: &'m Model, name: &str) -> &'m str {
+    let b = m.bodies.iter().find(|b| b.name == name).unwrap();
+    body(m, b.parent)
+}
+
+#[test]
+fn an_include_binds_the_parts_parent_and_the_bodies_of_its_forces_and_sensors() {
+    let top = format!(
+        "{TWO_FRAMES}
+[[include]]
+file = \"parts/hung.toml\"
+prefix = \"front_\"
+bodies = {{ frame = \"f1\", coach = \"c\" }}
+
+[[include]]
+file = \"parts/hung.toml\"
+prefix = \"rear_\"
+bodies = {{ frame = \"f2\", coach = \"ground\" }}
+"
+    );
+    let d = dir("bind", &[("top.toml", &top), ("parts/hung.toml", HUNG)]);
+    let m = ok(&d);
+    assert_eq!(parent_of(&m, "front_axle"), "f1");
+    assert_eq!(parent_of(&m, "rear_axle"), "f2");
+    assert_eq!(spring_ends(&m, "front_tie"), ("c".into(), "front_axle".into()));
+    assert_eq!(spring_ends(&m, "rear_tie"), ("ground".into(), "rear_axle".into()));
+    let sensor = |n: &str| m.sensors.iter().find(|s| s.name == n).unwrap().body;
+    assert_eq!(body(&m, sensor("front_at_frame")), "f1");
+    assert_eq!(body(&m, sensor("rear_at_frame")), "f2");
+}
+
+/// A binding is looked up before the including file's own bodies: with a body `frame` at the
+/// top, the bound part still hangs from what it was bound to; unbound, it takes `frame`.
+#[test]
+fn a_binding_wins_over_a_body_of_the_same_name_outside() {
+    let top = format!(
+        "{TWO_FRAMES}
+[[body]]
+name = \"frame\"
+parent = \"ground\"
+mass = 1
+
+[[body]]
+name = \"coach\"
+parent = \"ground\"
+mass = 1
+
+[[include]]
+file = \"hung.toml\"
+prefix = \"bound_\"
+bodies = {{ frame = \"f2\" }}
+
+[[include]]
+file = \"hung.toml\"
+prefix = \"free_\"
+"
+    );
+    let d = dir("bind-wins", &[("top.toml", &top), ("hung.toml", HUNG)]);
+    let m = ok(&d);
+    assert_eq!(parent_of(&m, "bound_axle"), "f2");
+    assert_eq!(spring_ends(&m, "bound_tie").0, "coach");
+    assert_eq!(parent_of(&m, "free_axle"), "frame");
+}
+
+/// Bindings reach the parts a bound part includes, and a part may pass a body on: the
+/// binding's value is a name of the including part (here one the outer include bound).
+#[test]
+fn bindings_reach_nested_parts_and_can_be_passed_on() {
+    let unit = "\
+[[body]]
+name = \"frame\"
+parent = \"track\"
+mass = 3
+joint = { motions = [{ translate = \"z\", coordinate = \"z\" }] }
+
+[[include]]
+file = \"hung.toml\"
+prefix = \"a_\"
+
+[[include]]
+file = \"hung.toml\"
+prefix = \"b_\"
+bodies = { frame = \"track\", coach = \"frame\" }
+";
+    let top = format!(
+        "{TWO_FRAMES}
+[[include]]
+file = \"parts/unit.toml\"
+prefix = \"u1_\"
+bodies = {{ track = \"f1\", coach = \"c\" }}
+
+[[include]]
+file = \"parts/unit.toml\"
+prefix = \"u2_\"
+bodies = {{ track = \"f2\", coach = \"f1\" }}
+"
+    );
+    let d = dir(
+        "bind-nested",
+        &[("top.toml", &top), ("parts/unit.toml", unit), ("parts/hung.toml", HUNG)],
+    );
+    let m = ok(&d);
+    assert_eq!(parent_of(&m, "u1_frame"), "f1");
+    assert_eq!(parent_of(&m, "u2_frame"), "f2");
+    // Unbound inside the unit: `frame` is the unit's own, `coach` the unit's binding.
+    assert_eq!(parent_of(&m, "u1_a_axle"), "u1_frame");
+    assert_eq!(spring_ends(&m, "u1_a_tie").0, "c");
+    assert_eq!(spring_ends(&m, "u2_a_tie").0, "f1");
+    // Bound inside the unit to the unit's names: `track` passes the outer binding on.
+    assert_eq!(parent_of(&m, "u1_b_axle"), "f1");
+    assert_eq!(parent_of(&m, "u2_b_axle"), "f2");
+    assert_eq!(spring_ends(&m, "u2_b_tie").0, "u2_frame");
+}
+
+fn bind_errors(test: &str, bodies: &str) -> Vec<Diagnostic> {
+    let top = format!(
+        "{TWO_FRAMES}
+[[include]]
+file = \"hung.toml\"
+prefix = \"p_\"
+bodies = {bodies}
+"
+    );
+    let d = dir(test, &[("top.toml", &top), ("hung.toml", HUNG)]);
+    err(&d)
+}
+
+/// The include's `bodies` line: line 20 of top.toml.
+#[track_caller]
+fn only_at(e: &[Diagnostic], column: usize, message: &str, help: &str) {
+    assert_eq!(e.len(), 1, "{e:#?}");
+    assert!(e[0].file.ends_with("top.toml"), "{}", e[0]);
+    assert_eq!((e[0].line, e[0].column), (20, column), "{}", e[0]);
+    assert!(e[0].message.contains(message), "{}", e[0]);
+    let h = e[0].help.as_deref().unwrap_or("");
+    assert!(h.contains(help), "{h}");
+}
+
+#[test]
+fn binding_to_an_unknown_body_is_an_error_at_the_value() {
+    let e = bind_errors("bind-unknown", "{ frame = \"f3\", coach = \"c\" }");
+    only_at(&e, 20, "unknown body `f3`", "did you mean `f1`?");
+}
+
+#[test]
+fn binding_to_a_body_of_the_part_itself_is_an_error() {
+    let e = bind_errors("bind-own-target", "{ frame = \"f1\", coach = \"p_axle\" }");
+    only_at(
+        &e,
+        34,
+        "`p_axle` is a body of the part `",
+        "bind a body outside the part",
+    );
+}
+
+#[test]
+fn binding_a_body_the_part_defines_is_an_error() {
+    let e = bind_errors("bind-own-key", "{ frame = \"f1\", coach = \"c\", axle = \"f2\" }");
+    only_at(&e, 39, "defines the body `axle` itself", "does not define");
+}
+
+#[test]
+fn binding_a_body_the_part_never_refers_to_is_an_error() {
+    let e = bind_errors("bind-unused", "{ frame = \"f1\", coach = \"c\", cart = \"f2\" }");
+    only_at(&e, 39, "refers to no body `cart`", "the parents of its bodies");
+}
+
+#[test]
+fn ground_cannot_be_bound() {
+    let e = bind_errors("bind-ground", "{ ground = \"f1\", frame = \"f1\", coach = \"c\" }");
+    only_at(&e, 12, "`ground` cannot be bound", "fixed base");
+}
+
+/// Without the binding, the part's references fail as before (unknown parent `frame`).
+#[test]
+fn an_unbound_reference_is_still_unknown() {
+    let e = bind_errors("bind-missing", "{ coach = \"c\" }");
+    assert!(
+        e.iter().any(|d| d.message.contains("unknown parent body `frame`")),
+        "{e:#?}"
+    );
+}

@@ -3,7 +3,8 @@
 use super::Ctx;
 use super::inertia::check_inertia;
 use crate::diagnostic::{FileId, hint};
-use crate::include::Item;
+use crate::include::{Bound, Item, Scope};
+use std::rc::Rc;
 use crate::model::*;
 use crate::raw;
 use std::collections::HashMap;
@@ -24,6 +25,7 @@ impl Ctx<'_> {
         &mut self,
         top: FileId,
         items: &[Item<raw::Body>],
+        bound_scopes: &[Rc<Scope>],
     ) -> (Vec<Body>, Vec<Coordinate>) {
         if items.is_empty() {
             let help = "add a body: [[body]] name = \"link1\" parent = \"ground\" ...";
@@ -31,6 +33,7 @@ impl Ctx<'_> {
                 .error_help(top, 0..0, "the model has no bodies", help);
         }
         let names = self.body_names(items);
+        self.bind_bodies(items, &names, bound_scopes);
         let parents = self.parents(items, &names);
         let reach = self.reach(items, &parents);
         let order = topological(&parents, &reach);
@@ -77,6 +80,98 @@ impl Ctx<'_> {
         names
     }
 
+    /// Resolves every binding of an include's `bodies = { ... }` once, outer includes first (a
+    /// binding may name a body that an outer include bound). Errors at the binding: the name
+    /// is `ground` or a body the part defines itself, the body is unknown in the including file,
+    /// or it is a body of the part being included.
+    fn bind_bodies(
+        &mut self,
+        items: &[Item<raw::Body>],
+        names: &HashMap<String, usize>,
+        bound_scopes: &[Rc<Scope>],
+    ) {
+        for scope in bound_scopes {
+            let outer = scope.outer.as_deref().expect("an include's scope has an outer one");
+            for b in &scope.bodies {
+                let key = b.key.get_ref();
+                let target = b.target.get_ref();
+                let part = self.sources.name(b.part).to_string();
+                let bound = if key == "ground" {
+                    let help = "\"ground\" is the fixed base of every model; bind the names of bodies the part refers to";
+                    self.sink
+                        .error_help(b.file, b.key.span(), "`ground` cannot be bound", help);
+                    Bound::Broken
+                } else if names.contains_key(&scope.define(key)) {
+                    let help = format!(
+                        "a binding replaces a body that the part refers to but does not define; \
+                         `{key}` is the part's own body `{}`",
+                        scope.define(key)
+                    );
+                    self.sink.error_help(
+                        b.file,
+                        b.key.span(),
+                        format!("the part `{part}` defines the body `{key}` itself"),
+                        help,
+                    );
+                    b.used.set(true); // reported: not again as unused
+                    Bound::Broken
+                } else if target == "ground" {
+                    Bound::Ground
+                } else {
+                    match outer.resolve_body(target, |f| names.contains_key(f)) {
+                        Some(Bound::Body(full)) if items[names[&full]].scope.within(scope) => {
+                            let help = format!(
+                                "bind a body outside the part (here `{full}` is one of the part's own \
+                                 bodies, as included here): a part hangs from and acts on bodies \
+                                 of the file that includes it"
+                            );
+                            self.sink.error_help(
+                                b.file,
+                                b.target.span(),
+                                format!("`{target}` is a body of the part `{part}` being included"),
+                                help,
+                            );
+                            Bound::Broken
+                        }
+                        Some(bound) => bound,
+                        None => {
+                            let mut visible = outer.visible(names.keys().map(|k| k.as_str()));
+                            visible.push("ground".into());
+                            let help = hint(target, visible.iter().map(|s| s.as_str())).or_else(|| {
+                                Some("a binding names a body of the including file (or \"ground\")".into())
+                            });
+                            self.sink.error_opt_help(
+                                b.file,
+                                b.target.span(),
+                                format!("unknown body `{target}`"),
+                                help,
+                            );
+                            Bound::Broken
+                        }
+                    }
+                };
+                *b.resolved.borrow_mut() = Some(bound);
+            }
+        }
+    }
+
+    /// A binding that no reference of the part went through: the part has no such reference.
+    pub fn unused_bindings(&mut self, bound_scopes: &[Rc<Scope>]) {
+        for scope in bound_scopes {
+            for b in scope.bodies.iter().filter(|b| !b.used.get() && b.key.get_ref() != "ground") {
+                let part = self.sources.name(b.part).to_string();
+                let help = "an include binds the bodies a part refers to and does not define: the \
+                            parents of its bodies and the bodies of its sensors, forces and constraints";
+                self.sink.error_help(
+                    b.file,
+                    b.key.span(),
+                    format!("the part `{part}` refers to no body `{}`", b.key.get_ref()),
+                    help,
+                );
+            }
+        }
+    }
+
     /// Parent of each body: `Some(None)` ground, `Some(Some(i))` body i, `None` unknown.
     fn parents(
         &mut self,
@@ -89,8 +184,13 @@ impl Ctx<'_> {
             let p = parent.get_ref();
             if p == "ground" {
                 out.push(Some(None));
-            } else if let Some(full) = b.scope.resolve(p, |f| names.contains_key(f)) {
-                out.push(Some(Some(names[&full])));
+            } else if let Some(bound) = b.scope.resolve_body(p, |f| names.contains_key(f)) {
+                out.push(match bound {
+                    Bound::Body(full) => Some(Some(names[&full])),
+                    Bound::Ground => Some(None),
+                    // The binding's error is reported; the body is cut off like an orphan.
+                    Bound::Broken => None,
+                });
             } else {
                 let mut visible = b.scope.visible(names.keys().map(|k| k.as_str()));
                 visible.push("ground".into());

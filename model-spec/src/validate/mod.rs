@@ -11,7 +11,7 @@ mod params;
 
 use crate::diagnostic::{FileId, Sink, Sources, hint, position};
 use crate::expr;
-use crate::include::{Flat, Scope};
+use crate::include::{Bound, Flat, Scope};
 use crate::model::*;
 use crate::raw::{self, S, Scalar};
 use std::collections::{HashMap, HashSet};
@@ -58,10 +58,11 @@ pub fn validate(
     };
     let parameters = cx.parameters(&flat.params);
     let (name, gravity) = cx.model_section(flat.top, flat.model.as_ref(), default_name);
-    let (bodies, coordinates) = cx.bodies(flat.top, &flat.bodies);
+    let (bodies, coordinates) = cx.bodies(flat.top, &flat.bodies, &flat.bound_scopes);
     let sensors = cx.sensors(&flat.sensors);
     let forces = cx.forces(&flat.forces);
     let constraints = cx.constraints(&flat.constraints, &coordinates);
+    cx.unused_bindings(&flat.bound_scopes);
     if !cx.sink.is_empty() {
         return None;
     }
@@ -339,10 +340,13 @@ impl Ctx<'_> {
         if n == "ground" {
             return Ok(None);
         }
-        if let Some(full) = scope.resolve(n, |f| {
+        match scope.resolve_body(n, |f| {
             self.body_ids.contains_key(f) || self.broken_bodies.contains(f)
         }) {
-            return self.body_ids.get(&full).map(|&id| Some(id)).ok_or(());
+            Some(Bound::Body(full)) => return self.body_ids.get(&full).map(|&id| Some(id)).ok_or(()),
+            Some(Bound::Ground) => return Ok(None),
+            Some(Bound::Broken) => return Err(()),
+            None => {}
         }
         let mut names = scope.visible(self.body_ids.keys().map(|k| k.as_str()));
         names.push("ground".into());
