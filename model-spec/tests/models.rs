@@ -95,3 +95,46 @@ fn bogie_tree() {
     assert_eq!(m.bodies[0].mass.eval(&v), 15323.0);
     assert_eq!(m.massive_bodies(), 4);
 }
+
+/// The three-section tram: the same coach, bogie and articulation parts included three times,
+/// each bogie bound to its own coach, each articulation to its two.
+#[test]
+fn tram3() {
+    let m = load("tram3.toml");
+    assert_eq!(m.free_coordinates().len(), 57);
+    assert_eq!(m.driven_coordinates().len(), 18);
+    assert_eq!(m.constraint_equations(), 0);
+    assert!(m.build);
+    let body = |id: Option<usize>| id.map_or("ground", |i| m.bodies[i].name.as_str());
+    let parent = |name: &str| body(m.bodies.iter().find(|b| b.name == name).unwrap().parent);
+    for i in 1..=3 {
+        assert_eq!(parent(&format!("c{i}_coach")), format!("c{i}_a_track_frame"));
+        assert_eq!(parent(&format!("b{i}_frame")), format!("b{i}_bogie_track_frame"));
+        assert_eq!(parent(&format!("b{i}_front_wheelset")), format!("b{i}_frame"));
+        assert_eq!(parent(&format!("b{i}_rear_wheelset")), format!("b{i}_frame"));
+    }
+    let bushing = |name: &str| {
+        m.forces
+            .iter()
+            .find_map(|f| match f {
+                model_spec::ForceElement::Bushing { name: n, a, b, .. } if n == name => {
+                    Some((body(a.body), body(b.body)))
+                }
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("no bushing {name}"))
+    };
+    for i in 1..=3 {
+        let coach = format!("c{i}_coach");
+        let frame = format!("b{i}_frame");
+        assert_eq!(bushing(&format!("b{i}_secondary")), (frame.as_str(), coach.as_str()));
+    }
+    assert_eq!(bushing("j12_articulation"), ("c1_coach", "c2_coach"));
+    assert_eq!(bushing("j23_articulation"), ("c2_coach", "c3_coach"));
+    // The bogies' preloads follow their own coach's runtime mass.
+    let v = m.parameter_values(None);
+    let value = |name: &str| v[m.parameters.iter().position(|p| p.name == name).unwrap()];
+    assert_eq!(value("b2_coach_mass"), value("c2_coach_mass"));
+    assert_eq!(value("b2_primary_static_load"), value("b1_primary_static_load"));
+    assert_eq!(m.massive_bodies(), 12); // 3 coaches, 3 frames, 6 wheelsets
+}
