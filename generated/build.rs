@@ -60,8 +60,14 @@ fn main() {
             spec.display().to_string(),
         ));
     }
-    for r in requested.iter().filter(|r| **r != "all" && !names.iter().any(|n| n == *r)) {
-        println!("cargo:warning=TRAM_MODELS names `{r}`, which is no model in {}", models_dir.display());
+    for r in requested
+        .iter()
+        .filter(|r| **r != "all" && !names.iter().any(|n| n == *r))
+    {
+        println!(
+            "cargo:warning=TRAM_MODELS names `{r}`, which is no model in {}",
+            models_dir.display()
+        );
     }
     write_if_changed(
         &out_dir.join("models.rs"),

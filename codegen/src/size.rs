@@ -61,18 +61,34 @@ mod tests {
 
     #[test]
     fn no_warning_at_or_below_the_compile_threshold() {
-        assert_eq!(size_warning("m", &[stats("mass_matrix_and_bias", 275, 556)]), None);
+        assert_eq!(
+            size_warning("m", &[stats("mass_matrix_and_bias", 275, 556)]),
+            None
+        );
         let at = SLOW_COMPILE_OPERATIONS - 10;
-        assert_eq!(size_warning("m", &[stats("mass_matrix_and_bias", at, 0)]), None);
+        assert_eq!(
+            size_warning("m", &[stats("mass_matrix_and_bias", at, 0)]),
+            None
+        );
         // Only M with bias counts: a large `forces` is no reason.
         assert_eq!(size_warning("m", &[stats("forces", 90_000, 90_000)]), None);
     }
 
     #[test]
     fn compile_warning_just_above_the_threshold() {
-        let w = size_warning("big", &[stats("mass_matrix_and_bias", SLOW_COMPILE_OPERATIONS - 9, 0)])
-            .expect("a warning");
-        assert!(w.contains("model `big`: mass_matrix_and_bias has 20001 operations"), "{w}");
+        let w = size_warning(
+            "big",
+            &[stats(
+                "mass_matrix_and_bias",
+                SLOW_COMPILE_OPERATIONS - 9,
+                0,
+            )],
+        )
+        .expect("a warning");
+        assert!(
+            w.contains("model `big`: mass_matrix_and_bias has 20001 operations"),
+            "{w}"
+        );
         assert!(w.contains("compiles slowly"), "{w}");
         assert!(!w.contains("slower than the numeric engine"), "{w}");
         assert!(w.contains("build = false"), "{w}");

@@ -156,7 +156,12 @@ fn models_with_build_false_are_left_out_and_the_others_compiled_in() {
         let m = model_spec::load(&file).unwrap();
         let compiled = generated::names().contains(&m.name.as_str());
         assert_eq!(compiled, m.build, "{}", file.display());
-        assert_eq!(left_out.contains(&m.name.as_str()), !m.build, "{}", file.display());
+        assert_eq!(
+            left_out.contains(&m.name.as_str()),
+            !m.build,
+            "{}",
+            file.display()
+        );
     }
 }
 

@@ -13,9 +13,9 @@
 
 use crate::diagnostic::{FileId, Sink, Sources, hint};
 use crate::raw::{self, S, Scalar};
+use std::cell::{Cell, RefCell};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 /// Where names are defined and looked up: one scope per included file, linked to the scope of

@@ -354,8 +354,14 @@ bodies = {{ frame = \"f2\", coach = \"ground\" }}
     let m = ok(&d);
     assert_eq!(parent_of(&m, "front_axle"), "f1");
     assert_eq!(parent_of(&m, "rear_axle"), "f2");
-    assert_eq!(spring_ends(&m, "front_tie"), ("c".into(), "front_axle".into()));
-    assert_eq!(spring_ends(&m, "rear_tie"), ("ground".into(), "rear_axle".into()));
+    assert_eq!(
+        spring_ends(&m, "front_tie"),
+        ("c".into(), "front_axle".into())
+    );
+    assert_eq!(
+        spring_ends(&m, "rear_tie"),
+        ("ground".into(), "rear_axle".into())
+    );
     let sensor = |n: &str| m.sensors.iter().find(|s| s.name == n).unwrap().body;
     assert_eq!(body(&m, sensor("front_at_frame")), "f1");
     assert_eq!(body(&m, sensor("rear_at_frame")), "f2");
@@ -429,7 +435,11 @@ bodies = {{ track = \"f2\", coach = \"f1\" }}
     );
     let d = dir(
         "bind-nested",
-        &[("top.toml", &top), ("parts/unit.toml", unit), ("parts/hung.toml", HUNG)],
+        &[
+            ("top.toml", &top),
+            ("parts/unit.toml", unit),
+            ("parts/hung.toml", HUNG),
+        ],
     );
     let m = ok(&d);
     assert_eq!(parent_of(&m, "u1_frame"), "f1");
@@ -487,19 +497,33 @@ fn binding_to_a_body_of_the_part_itself_is_an_error() {
 
 #[test]
 fn binding_a_body_the_part_defines_is_an_error() {
-    let e = bind_errors("bind-own-key", "{ frame = \"f1\", coach = \"c\", axle = \"f2\" }");
+    let e = bind_errors(
+        "bind-own-key",
+        "{ frame = \"f1\", coach = \"c\", axle = \"f2\" }",
+    );
     only_at(&e, 39, "defines the body `axle` itself", "does not define");
 }
 
 #[test]
 fn binding_a_body_the_part_never_refers_to_is_an_error() {
-    let e = bind_errors("bind-unused", "{ frame = \"f1\", coach = \"c\", cart = \"f2\" }");
-    only_at(&e, 39, "refers to no body `cart`", "the parents of its bodies");
+    let e = bind_errors(
+        "bind-unused",
+        "{ frame = \"f1\", coach = \"c\", cart = \"f2\" }",
+    );
+    only_at(
+        &e,
+        39,
+        "refers to no body `cart`",
+        "the parents of its bodies",
+    );
 }
 
 #[test]
 fn ground_cannot_be_bound() {
-    let e = bind_errors("bind-ground", "{ ground = \"f1\", frame = \"f1\", coach = \"c\" }");
+    let e = bind_errors(
+        "bind-ground",
+        "{ ground = \"f1\", frame = \"f1\", coach = \"c\" }",
+    );
     only_at(&e, 12, "`ground` cannot be bound", "fixed base");
 }
 
@@ -508,7 +532,8 @@ fn ground_cannot_be_bound() {
 fn an_unbound_reference_is_still_unknown() {
     let e = bind_errors("bind-missing", "{ coach = \"c\" }");
     assert!(
-        e.iter().any(|d| d.message.contains("unknown parent body `frame`")),
+        e.iter()
+            .any(|d| d.message.contains("unknown parent body `frame`")),
         "{e:#?}"
     );
 }

@@ -108,10 +108,22 @@ fn tram3() {
     let body = |id: Option<usize>| id.map_or("ground", |i| m.bodies[i].name.as_str());
     let parent = |name: &str| body(m.bodies.iter().find(|b| b.name == name).unwrap().parent);
     for i in 1..=3 {
-        assert_eq!(parent(&format!("c{i}_coach")), format!("c{i}_a_track_frame"));
-        assert_eq!(parent(&format!("b{i}_frame")), format!("b{i}_bogie_track_frame"));
-        assert_eq!(parent(&format!("b{i}_front_wheelset")), format!("b{i}_frame"));
-        assert_eq!(parent(&format!("b{i}_rear_wheelset")), format!("b{i}_frame"));
+        assert_eq!(
+            parent(&format!("c{i}_coach")),
+            format!("c{i}_a_track_frame")
+        );
+        assert_eq!(
+            parent(&format!("b{i}_frame")),
+            format!("b{i}_bogie_track_frame")
+        );
+        assert_eq!(
+            parent(&format!("b{i}_front_wheelset")),
+            format!("b{i}_frame")
+        );
+        assert_eq!(
+            parent(&format!("b{i}_rear_wheelset")),
+            format!("b{i}_frame")
+        );
     }
     let bushing = |name: &str| {
         m.forces
@@ -127,7 +139,10 @@ fn tram3() {
     for i in 1..=3 {
         let coach = format!("c{i}_coach");
         let frame = format!("b{i}_frame");
-        assert_eq!(bushing(&format!("b{i}_secondary")), (frame.as_str(), coach.as_str()));
+        assert_eq!(
+            bushing(&format!("b{i}_secondary")),
+            (frame.as_str(), coach.as_str())
+        );
     }
     assert_eq!(bushing("j12_articulation"), ("c1_coach", "c2_coach"));
     assert_eq!(bushing("j23_articulation"), ("c2_coach", "c3_coach"));
@@ -135,6 +150,9 @@ fn tram3() {
     let v = m.parameter_values(None);
     let value = |name: &str| v[m.parameters.iter().position(|p| p.name == name).unwrap()];
     assert_eq!(value("b2_coach_mass"), value("c2_coach_mass"));
-    assert_eq!(value("b2_primary_static_load"), value("b1_primary_static_load"));
+    assert_eq!(
+        value("b2_primary_static_load"),
+        value("b1_primary_static_load")
+    );
     assert_eq!(m.massive_bodies(), 12); // 3 coaches, 3 frames, 6 wheelsets
 }

@@ -87,13 +87,20 @@ fn a_model_left_out_of_the_build_is_listed_apart_and_still_checks_and_generates(
 
     let o = tram(&["eval", "left_out"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("left out of this build"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("left out of this build"),
+        "{}",
+        stderr(&o)
+    );
 
     let file = model_file("left_out");
     let o = tram(&["check", &file]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    assert!(text.contains("ok: model `left_out`, 1 bodies, 1 DOF"), "{text}");
+    assert!(
+        text.contains("ok: model `left_out`, 1 bodies, 1 DOF"),
+        "{text}"
+    );
     assert!(text.contains("left out of the default build"), "{text}");
 
     let o = tram(&["generate", &file, "--stats"]);
@@ -108,8 +115,16 @@ fn a_model_left_out_of_the_build_is_listed_apart_and_still_checks_and_generates(
 fn dense_chain(n: usize) -> String {
     let mut s = String::from("[model]\nbuild = false\n\n");
     for i in 0..n {
-        let parent = if i == 0 { "ground".to_string() } else { format!("b{}", i - 1) };
-        let position = if i == 0 { "[0, 0, 0]" } else { "[0.1, 0.05, -0.5]" };
+        let parent = if i == 0 {
+            "ground".to_string()
+        } else {
+            format!("b{}", i - 1)
+        };
+        let position = if i == 0 {
+            "[0, 0, 0]"
+        } else {
+            "[0.1, 0.05, -0.5]"
+        };
         s += &format!(
             "[[body]]\nname = \"b{i}\"\nparent = \"{parent}\"\nmass = 1.5\ncom = [0.02, 0.01, -0.25]\n\
              inertia = {{ ixx = 0.05, iyy = 0.06, izz = 0.02, ixy = 0.003 }}\n\
@@ -127,7 +142,13 @@ fn dense_chain(n: usize) -> String {
 fn generate_stats_warn_when_the_model_compiles_slowly() {
     let big = temp_file("chain16.toml", dense_chain(16).as_bytes());
     let code = big.with_extension("rs");
-    let o = tram(&["generate", big.to_str().unwrap(), "--stats", "-o", code.to_str().unwrap()]);
+    let o = tram(&[
+        "generate",
+        big.to_str().unwrap(),
+        "--stats",
+        "-o",
+        code.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     let warning = out
@@ -135,17 +156,29 @@ fn generate_stats_warn_when_the_model_compiles_slowly() {
         .find(|l| l.starts_with("warning: "))
         .unwrap_or_else(|| panic!("no warning: {out}"));
     assert!(
-        warning.contains("model `chain16`: mass_matrix_and_bias has 21675 operations (more than 20000)"),
+        warning.contains(
+            "model `chain16`: mass_matrix_and_bias has 21675 operations (more than 20000)"
+        ),
         "{warning}"
     );
     assert!(warning.contains("compiles slowly"), "{warning}");
-    assert!(!warning.contains("slower than the numeric engine"), "{warning}");
+    assert!(
+        !warning.contains("slower than the numeric engine"),
+        "{warning}"
+    );
     let small = temp_file("chain8.toml", dense_chain(8).as_bytes());
-    for file in [small.to_str().unwrap().to_string(), model_file("bogie_tree")] {
+    for file in [
+        small.to_str().unwrap().to_string(),
+        model_file("bogie_tree"),
+    ] {
         let o = tram(&["generate", &file, "--stats", "-o", code.to_str().unwrap()]);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(!stdout(&o).contains("warning"), "{file}: {}", stdout(&o));
-        assert!(stdout(&o).contains("mass_matrix_and_bias"), "{}", stdout(&o));
+        assert!(
+            stdout(&o).contains("mass_matrix_and_bias"),
+            "{}",
+            stdout(&o)
+        );
     }
 }
 

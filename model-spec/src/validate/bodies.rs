@@ -4,10 +4,10 @@ use super::Ctx;
 use super::inertia::check_inertia;
 use crate::diagnostic::{FileId, hint};
 use crate::include::{Bound, Item, Scope};
-use std::rc::Rc;
 use crate::model::*;
 use crate::raw;
 use std::collections::HashMap;
+use std::rc::Rc;
 
 /// Where a body's parent chain leads.
 #[derive(Clone, Copy, PartialEq)]
@@ -91,7 +91,10 @@ impl Ctx<'_> {
         bound_scopes: &[Rc<Scope>],
     ) {
         for scope in bound_scopes {
-            let outer = scope.outer.as_deref().expect("an include's scope has an outer one");
+            let outer = scope
+                .outer
+                .as_deref()
+                .expect("an include's scope has an outer one");
             for b in &scope.bodies {
                 let key = b.key.get_ref();
                 let target = b.target.get_ref();
@@ -158,7 +161,11 @@ impl Ctx<'_> {
     /// A binding that no reference of the part went through: the part has no such reference.
     pub fn unused_bindings(&mut self, bound_scopes: &[Rc<Scope>]) {
         for scope in bound_scopes {
-            for b in scope.bodies.iter().filter(|b| !b.used.get() && b.key.get_ref() != "ground") {
+            for b in scope
+                .bodies
+                .iter()
+                .filter(|b| !b.used.get() && b.key.get_ref() != "ground")
+            {
                 let part = self.sources.name(b.part).to_string();
                 let help = "an include binds the bodies a part refers to and does not define: the \
                             parents of its bodies and the bodies of its sensors, forces and constraints";

@@ -343,7 +343,9 @@ impl Ctx<'_> {
         match scope.resolve_body(n, |f| {
             self.body_ids.contains_key(f) || self.broken_bodies.contains(f)
         }) {
-            Some(Bound::Body(full)) => return self.body_ids.get(&full).map(|&id| Some(id)).ok_or(()),
+            Some(Bound::Body(full)) => {
+                return self.body_ids.get(&full).map(|&id| Some(id)).ok_or(());
+            }
             Some(Bound::Ground) => return Ok(None),
             Some(Bound::Broken) => return Err(()),
             None => {}
