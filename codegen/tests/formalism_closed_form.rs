@@ -70,6 +70,7 @@ fn double_pendulum() -> Model {
         sensors: vec![],
         forces: vec![],
         constraints: vec![],
+        build: true,
     }
 }
 
@@ -185,6 +186,7 @@ fn free_body() -> Model {
         sensors: vec![],
         forces: vec![],
         constraints: vec![],
+        build: true,
     }
 }
 

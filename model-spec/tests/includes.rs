@@ -314,7 +314,7 @@ parent = \"ground\"
 mass = 5
 ";
 
-fn body<'m>(m: &'m Model, id: Option<usize>) -> &'m str {
+fn body(m: &Model, id: Option<usize>) -> &str {
     id.map_or("ground", |i| m.bodies[i].name.as_str())
 }
 
