@@ -45,6 +45,7 @@ pub struct File {
 pub struct ModelSection {
     pub name: Option<S<String>>,
     pub gravity: Option<Vec3>,
+    pub build: Option<S<bool>>,
 }
 
 /// A parameter value: `1.0`, `"l1 / 2"` or `{ value = ..., runtime = true }`.
@@ -61,6 +62,9 @@ pub struct Include {
     pub prefix: Option<S<String>>,
     #[serde(default)]
     pub parameters: Entries<Param>,
+    /// Bodies the part refers to, bound to bodies of the including file.
+    #[serde(default)]
+    pub bodies: Entries<String>,
 }
 
 #[derive(Debug, Deserialize)]
