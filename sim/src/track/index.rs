@@ -215,6 +215,45 @@ fn enclosing_circle(a: &Node, b: &Node) -> (Vector2<f64>, f64) {
 #[cfg(test)]
 mod tests {
     use super::super::Track;
+    use super::{BOUND_SLACK, Children, Node, enclosing_circle};
+    use nalgebra::Vector2;
+
+    /// The enclosing circle holds both circles, touches them on the far sides (so it is the
+    /// smallest one) when neither holds the other, and is the larger one when it does.
+    #[test]
+    fn enclosing_circle_holds_both_and_is_the_smallest() {
+        let node = |x: f64, y: f64, radius: f64| Node {
+            centre: Vector2::new(x, y),
+            radius,
+            children: Children::Leaf(0),
+        };
+        let holds =
+            |(c, r): (Vector2<f64>, f64), n: &Node| (n.centre - c).norm() + n.radius <= r + 1e-12;
+        for (a, b) in [
+            (node(0.0, 0.0, 1.0), node(3.0, 4.0, 2.0)),
+            (node(-2.0, 1.0, 0.5), node(1.0, 1.0, 0.25)),
+            (node(5.0, -3.0, 3.0), node(5.5, -3.0, 0.5)), // b inside a
+            (node(0.0, 0.0, 0.2), node(0.1, 0.0, 2.0)),   // a inside b
+        ] {
+            for (first, second) in [(&a, &b), (&b, &a)] {
+                let circle = enclosing_circle(first, second);
+                assert!(holds(circle, first) && holds(circle, second), "{circle:?}");
+                let distance = (second.centre - first.centre).norm();
+                let inside =
+                    distance + second.radius.min(first.radius) <= second.radius.max(first.radius);
+                let expected = if inside {
+                    first.radius.max(second.radius)
+                } else {
+                    0.5 * (distance + first.radius + second.radius) + BOUND_SLACK
+                };
+                assert!(
+                    (circle.1 - expected).abs() < 1e-12,
+                    "{} vs {expected}",
+                    circle.1
+                );
+            }
+        }
+    }
 
     /// The index prunes: beside a 400-segment line (701 pieces) a projection solves at most two
     /// pieces, where the scan solved every segment. Counted, not timed.
