@@ -187,5 +187,19 @@ mod tests {
             (dependent.as_slice(), independent.as_slice()),
             (&[0, 2][..], &[1, 3][..])
         );
+        // Column 0 excluded: row 0's 1.0 in column 2 first, then row 1's 0.5 in column 1.
+        chooser
+            .choose(
+                &jac,
+                &[true, false, false, false],
+                1e-10,
+                &mut dependent,
+                &mut independent,
+            )
+            .unwrap_or_else(|_| panic!("full rank"));
+        assert_eq!(
+            (dependent.as_slice(), independent.as_slice()),
+            (&[1, 2][..], &[0, 3][..])
+        );
     }
 }
