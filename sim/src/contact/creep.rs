@@ -63,6 +63,16 @@ pub enum CreepModel {
     Fastsim,
 }
 
+impl CreepModel {
+    /// Every law, for tests and comparisons that run them all.
+    pub const ALL: [CreepModel; 4] = [
+        CreepModel::Linear,
+        CreepModel::Saturated,
+        CreepModel::ShenHedrickElkins,
+        CreepModel::Fastsim,
+    ];
+}
+
 /// Everything the force laws need besides the creepage: the ellipse, the coefficients, the
 /// shear modulus, the normal load and the friction coefficient.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -313,12 +313,7 @@ mod tests {
             Vector3::zeros(),
         );
         let geometry = WheelGeometry::study(0.32, WheelSide::Right);
-        for creep_model in [
-            CreepModel::Linear,
-            CreepModel::Saturated,
-            CreepModel::ShenHedrickElkins,
-            CreepModel::Fastsim,
-        ] {
+        for creep_model in CreepModel::ALL {
             let model = WheelRailModel {
                 creep_model,
                 ..Default::default()
@@ -463,12 +458,7 @@ mod tests {
     #[test]
     fn every_law_reports_u_of_the_linear_forces() {
         let creepage = Creepage::new(2e-3, 3e-3, 0.05);
-        for creep_model in [
-            CreepModel::Linear,
-            CreepModel::Saturated,
-            CreepModel::ShenHedrickElkins,
-            CreepModel::Fastsim,
-        ] {
+        for creep_model in CreepModel::ALL {
             let model = WheelRailModel {
                 creep_model,
                 ..Default::default()
