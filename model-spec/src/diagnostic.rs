@@ -297,7 +297,9 @@ pub fn did_you_mean<'a>(
         .into_iter()
         .map(|c| (distance(name, c), c))
         .filter(|(d, c)| *d <= limit && *c != name)
-        .min_by_key(|(d, _)| *d)
+        // Ties go to the first name in alphabetical order: the candidates may come from a
+        // hash map, and the same spec must give the same hint every time.
+        .min_by_key(|&(d, c)| (d, c))
         .map(|(_, c)| c.to_string())
 }
 
@@ -334,6 +336,13 @@ fn levenshtein(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Equally close names: the alphabetically first, whatever order they come in.
+    #[test]
+    fn a_tie_between_suggestions_is_broken_by_name() {
+        assert_eq!(did_you_mean("f3", ["f2", "f1"]).as_deref(), Some("f1"));
+        assert_eq!(did_you_mean("f3", ["f1", "f2"]).as_deref(), Some("f1"));
+    }
 
     #[test]
     fn positions_are_one_based_characters() {
