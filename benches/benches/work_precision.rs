@@ -8,28 +8,10 @@
 //! integrators at equal accuracy, and writes `target/work_precision.svg`.
 //!
 //! `cargo bench -p benches --bench work_precision`
+use benches::timed;
 use sim::run::{RunStatus, run};
 use sim::scenario::{Method, Scenario, ScenarioRequest};
 use sim::vehicle::{Sample, layout};
-use std::time::Instant;
-
-/// CPU time of this thread so far (s), from `/proc/thread-self/schedstat` (its first field is
-/// the time on the CPU in ns); `None` where there is no such file.
-fn thread_cpu_seconds() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
-}
-
-/// Seconds `work` takes: this thread's CPU time, or the wall time without schedstat.
-fn timed(work: impl FnOnce()) -> f64 {
-    let (cpu, wall) = (thread_cpu_seconds(), Instant::now());
-    work();
-    match (cpu, thread_cpu_seconds()) {
-        (Some(a), Some(b)) => b - a,
-        _ => wall.elapsed().as_secs_f64(),
-    }
-}
 
 /// The explicit method's cost over the implicit one's at the explicit points' accuracies, the
 /// implicit cost interpolated in log-log between its points (none outside their range).

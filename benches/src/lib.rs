@@ -2,6 +2,7 @@
 //! reproducible, generic state (all coordinates and rates non-zero, so no term vanishes).
 use codegen::{InterpretedModel, NumericModel};
 use model_api::Dynamics;
+use std::time::Instant;
 
 /// The three engines of one compiled-in model.
 pub fn engines(name: &str) -> Vec<(&'static str, Box<dyn Dynamics>)> {
@@ -44,5 +45,23 @@ impl BenchState {
             t: 0.0,
             params: &self.params,
         }
+    }
+}
+
+/// CPU time of this thread so far (s), from `/proc/thread-self/schedstat` (its first field is
+/// the time on the CPU in ns); `None` where there is no such file.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Seconds `work` takes: this thread's CPU time, or the wall time without schedstat.
+pub fn timed(work: impl FnOnce()) -> f64 {
+    let (cpu, wall) = (thread_cpu_seconds(), Instant::now());
+    work();
+    match (cpu, thread_cpu_seconds()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall.elapsed().as_secs_f64(),
     }
 }

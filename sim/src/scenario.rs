@@ -29,12 +29,24 @@ pub enum Method {
     Explicit,
 }
 
+/// How the implicit integrator's outputs between its steps are formed (`run::interpolated`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputMode {
+    /// The vehicle evaluated at each step's end, the wheel quantities at the output times
+    /// interpolated between (the default: a fifth of the evaluations at 1 ms outputs).
+    Interpolated,
+    /// The vehicle evaluated at every output time, on the integrator's interpolated state.
+    Evaluated,
+}
+
 /// The integrator of a run and its tolerances.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Integration {
     pub method: Method,
     pub rtol: f64,
     pub atol: f64,
+    /// The implicit integrator's outputs (the explicit one lands on every output time).
+    pub outputs: OutputMode,
 }
 
 impl Integration {
@@ -42,6 +54,14 @@ impl Integration {
         match self.method {
             Method::Implicit => "bdf",
             Method::Explicit => "dopri5",
+        }
+    }
+    /// How the outputs are formed: `interpolated` between BDF's steps, or `evaluated` at each
+    /// output time (always for the explicit method, which lands on them).
+    pub fn outputs_name(&self) -> &'static str {
+        match (self.method, self.outputs) {
+            (Method::Implicit, OutputMode::Interpolated) => "interpolated",
+            _ => "evaluated",
         }
     }
     pub fn bdf(&self) -> Bdf {
@@ -120,6 +140,7 @@ impl Default for Scenario {
                 method: Method::Implicit,
                 rtol: STUDY_RTOL,
                 atol: STUDY_ATOL,
+                outputs: OutputMode::Interpolated,
             },
         }
     }
@@ -162,6 +183,10 @@ pub struct ScenarioRequest {
     /// Absolute tolerance of the integrator (default 1e-8; coordinates in m and rad).
     #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
+    /// The implicit integrator's outputs: interpolated between its steps (default) or evaluated
+    /// (the vehicle evaluated at every output time).
+    #[arg(long)]
+    pub outputs: Option<String>,
 }
 
 /// `NAME=VALUE` with a number for VALUE (the `--set` flag).
@@ -226,6 +251,13 @@ impl Scenario {
             Some("explicit") => s.integrator.method = Method::Explicit,
             Some(other) => problems.push(format!(
                 "--integrator must be implicit or explicit, got `{other}`"
+            )),
+        }
+        match request.outputs.as_deref() {
+            None | Some("interpolated") => {}
+            Some("evaluated") => s.integrator.outputs = OutputMode::Evaluated,
+            Some(other) => problems.push(format!(
+                "--outputs must be interpolated or evaluated, got `{other}`"
             )),
         }
         if let Some(r) = request.rtol {

@@ -165,11 +165,16 @@ fn right_curve_mirrors_the_left_one() {
         // Tight tolerances, so that the integrator's own error (not mirrored exactly: rounding
         // differs) stays well below the 1e-6 compared. Measured worst differences: 1.2e-6 of
         // the scale at rtol 1e-8, 6.6e-8 at 1e-10 (the model itself is symmetric to rounding).
+        // Outputs evaluated at the output times: with interpolated ones (whose step-end
+        // evaluations warm-start the next step's solves) the mirrored runs' steps drift apart
+        // by rounding, and where a 45 ms step of one crosses the start of the transition its
+        // dense output is 3e-8 m (5e-6 of the scale) off the other's in y_rel.
         let run_to = |curve: &str| {
             let mut s = scenario(ScenarioRequest {
                 curve: Some(curve.into()),
                 duration: Some(3.5),
                 output_step: Some(0.005),
+                outputs: Some("evaluated".into()),
                 ..Default::default()
             });
             s.integrator.rtol = 1e-10;
@@ -431,5 +436,67 @@ fn implicit_and_explicit_runs_agree_through_flange_contact() {
                 "{model} {method:?}: largest force difference {worst:.1} N of a {peak:.0} N peak"
             );
         }
+    }
+}
+
+/// The outputs interpolated between the implicit integrator's steps (the default) equal the
+/// vehicle evaluated at every output time, to the integrator's tolerance, through the
+/// transition and the onset of flange contact (2 s, outputs every 1 ms): measured 1.2e-5 of
+/// the peak force for BW, 3.8e-6 for BI, 2.4e-6 for BA (4.2e-5 for BW without starting the
+/// polynomials again at a contact's onset); body positions within 2e-7 m.
+#[test]
+fn interpolated_outputs_equal_evaluated_ones() {
+    for model in ["bw", "bi", "ba"] {
+        let run_with = |outputs: &str| {
+            let s = scenario(ScenarioRequest {
+                models: vec![model.into()],
+                duration: Some(2.0),
+                outputs: Some(outputs.into()),
+                ..Default::default()
+            });
+            samples(&s, model).1
+        };
+        let (interpolated, evaluated) = (run_with("interpolated"), run_with("evaluated"));
+        assert_eq!(interpolated.len(), 2001);
+        assert_eq!(interpolated.len(), evaluated.len());
+        let forces = |s: &Sample| {
+            s.wheels
+                .iter()
+                .flat_map(|w| [w.fx_tread, w.fy_tread, w.n_tread, w.n_flange, w.n_groove])
+                .collect::<Vec<f64>>()
+        };
+        let peak = evaluated
+            .iter()
+            .flat_map(forces)
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        let (mut worst_force, mut worst_position) = (0.0f64, 0.0f64);
+        for (a, b) in interpolated.iter().zip(&evaluated) {
+            assert_eq!(a.t, b.t);
+            for (x, y) in forces(a).into_iter().zip(forces(b)) {
+                worst_force = worst_force.max((x - y).abs());
+            }
+            for (p, q) in a.bodies.iter().zip(&b.bodies) {
+                for c in 0..3 {
+                    worst_position = worst_position.max((p.position[c] - q.position[c]).abs());
+                }
+            }
+        }
+        assert!(
+            evaluated
+                .last()
+                .unwrap()
+                .wheels
+                .iter()
+                .any(|w| w.n_flange > 1e3),
+            "{model}: no flange contact by 2 s"
+        );
+        assert!(
+            worst_force < 2.5e-5 * peak,
+            "{model}: largest force difference {worst_force:.2} N of a {peak:.0} N peak"
+        );
+        assert!(
+            worst_position < 1e-6,
+            "{model}: positions differ by {worst_position:.1e} m"
+        );
     }
 }

@@ -389,6 +389,7 @@ pub fn summary_json(
         "integrator": scenario.integrator.name(),
         "rtol": scenario.integrator.rtol,
         "atol": scenario.integrator.atol,
+        "outputs": scenario.integrator.outputs_name(),
         "steps": report.integrator.accepted,
         "rejected_steps": report.integrator.rejected,
         "rhs_evals": report.integrator.evaluations,

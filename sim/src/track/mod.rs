@@ -472,12 +472,17 @@ impl Track {
         self.segments.last().map_or(0.0, |s| s.start_s + s.length)
     }
 
-    /// The segment that holds `s` (the first one before the start, the last after the end).
-    fn segment_at(&self, s: f64) -> &Segment {
+    /// The index of the segment that holds `s` (the first one before the start, the last after
+    /// the end).
+    pub fn segment_index(&self, s: f64) -> usize {
         let index = self
             .segments
             .partition_point(|seg| seg.start_s + seg.length <= s);
-        &self.segments[index.min(self.segments.len() - 1)]
+        index.min(self.segments.len() - 1)
+    }
+
+    fn segment_at(&self, s: f64) -> &Segment {
+        &self.segments[self.segment_index(s)]
     }
 
     /// A segment evaluated beyond the track's start continues as a straight.

@@ -25,7 +25,7 @@ pub use drive::{DrivenFrame, TrackDrive};
 pub use equilibrium::SteadyRolling;
 pub use layout::{BodyLayout, VehicleLayout, WheelLayout};
 pub use ode::VehicleOde;
-pub use sample::{BodyPose, Sample, WheelSample, body_pose};
+pub use sample::{BodyPose, PoseScratch, Sample, WheelSample, body_pose};
 pub use tread::{TreadCache, TreadConstraints, TreadRows, TreadWheel, tread_row, wheel_geometry};
 
 use crate::constraints::{

@@ -4,9 +4,11 @@
 //! its pose.
 
 use super::{Vehicle, VehicleWorkspace, WheelEval};
+use crate::constraints::TimeInputs;
 use crate::contact::kinematics::CREEPAGE_REGULARISATION_SPEED;
 use crate::contact::{CreepForces, Creepage, FlangeContact};
 use crate::track::{Side, TrackFrame};
+use model_api::SensorKinematics;
 use nalgebra::{Matrix3, Vector3};
 
 /// Y/Q divides by at least this wheel load (N), so that an unloading wheel gives a large ratio
@@ -104,6 +106,55 @@ pub struct Sample {
     pub bodies: Vec<BodyPose>,
 }
 
+/// Applies `$op` to every field of [`WheelSample`] but the derived Y/Q: one list of the fields
+/// for the linear combinations below.
+macro_rules! for_each_wheel_field {
+    ($op:ident) => {
+        $op!(
+            fx_tread,
+            fy_tread,
+            mz_tread,
+            n_tread,
+            n_flange,
+            n_groove,
+            t_flange,
+            xi_x,
+            xi_y,
+            xi_sp,
+            attack_angle,
+            y_rel,
+            y_lateral,
+            q_vertical,
+            t_gamma,
+            t_gamma_flange,
+            s
+        )
+    };
+}
+
+impl WheelSample {
+    /// `sum_j weights[j] * samples[j]` field by field, with Y/Q taken again from the combined
+    /// Y and Q (a ratio is not linear): the value of an interpolating polynomial through the
+    /// samples when the weights are its Lagrange weights.
+    pub fn combination<'a>(weighted: impl Iterator<Item = (f64, &'a WheelSample)> + Clone) -> Self {
+        let mut out = WheelSample::default();
+        macro_rules! combine {
+            ($($field:ident),*) => {
+                $(out.$field = weighted.clone().map(|(w, s)| w * s.$field).sum();)*
+            };
+        }
+        for_each_wheel_field!(combine);
+        out.y_over_q = y_over_q(out.y_lateral, out.q_vertical);
+        out
+    }
+}
+
+/// Scratch for the body poses at a state that was not evaluated (interpolated outputs).
+pub struct PoseScratch {
+    driven: Vec<[f64; 3]>,
+    sensors: Vec<SensorKinematics>,
+}
+
 impl Vehicle {
     /// The sample of the state last evaluated in `ws` (call after [`Vehicle::accelerations`]).
     pub fn sample(&self, ws: &VehicleWorkspace, t: f64, out: &mut Sample) {
@@ -115,9 +166,42 @@ impl Vehicle {
                 .zip(&ws.wheels)
                 .map(|(w, e)| self.wheel_sample(w.tread.side, e)),
         );
-        out.bodies.clear();
-        out.bodies.extend(self.bodies.iter().map(|b| {
-            let s = &ws.sensors[b.sensor];
+        self.poses_from(&ws.sensors, &mut out.bodies);
+    }
+
+    pub fn pose_scratch(&self) -> PoseScratch {
+        let info = self.model.info();
+        PoseScratch {
+            driven: vec![[0.0; 3]; info.driven.len()],
+            sensors: vec![SensorKinematics::new(info.nq()); info.sensors.len()],
+        }
+    }
+
+    /// The body poses at (t, y = [q; q']) from the model's sensors alone: no assembly, no
+    /// contact (y is an integrator's interpolated state, on the constraints to its tolerance).
+    pub fn body_poses_at(
+        &self,
+        scratch: &mut PoseScratch,
+        t: f64,
+        y: &[f64],
+        out: &mut Vec<BodyPose>,
+    ) {
+        let n = self.nq();
+        self.drive().drive(self.track(), t, &mut scratch.driven);
+        let at = TimeInputs {
+            t,
+            driven: &scratch.driven,
+            params: &self.params,
+        };
+        self.model
+            .sensors(&at.at(&y[..n], &y[n..]), &mut scratch.sensors);
+        self.poses_from(&scratch.sensors, out);
+    }
+
+    fn poses_from(&self, sensors: &[SensorKinematics], out: &mut Vec<BodyPose>) {
+        out.clear();
+        out.extend(self.bodies.iter().map(|b| {
+            let s = &sensors[b.sensor];
             body_pose(
                 s.position,
                 &Matrix3::from_row_slice(&s.rotation),
@@ -203,6 +287,42 @@ mod tests {
     use crate::contact::flange::{FLANGE_ANGLE, FlangeFace};
     use crate::output::nadal_limit;
     use nalgebra::Rotation3;
+
+    /// Every field distinct: a field the combination forgot would come out zero.
+    fn numbered(base: f64) -> WheelSample {
+        let v = |k: f64| base + k;
+        WheelSample {
+            fx_tread: v(1.0),
+            fy_tread: v(2.0),
+            mz_tread: v(3.0),
+            n_tread: v(4.0),
+            n_flange: v(5.0),
+            n_groove: v(6.0),
+            t_flange: v(7.0),
+            xi_x: v(8.0),
+            xi_y: v(9.0),
+            xi_sp: v(10.0),
+            attack_angle: v(11.0),
+            y_rel: v(12.0),
+            y_lateral: v(13.0),
+            q_vertical: v(14.0),
+            y_over_q: 0.0,
+            t_gamma: v(15.0),
+            t_gamma_flange: v(16.0),
+            s: v(17.0),
+        }
+    }
+
+    #[test]
+    fn a_combination_weighs_every_field_and_takes_y_over_q_again() {
+        let (a, b) = (numbered(100.0), numbered(300.0));
+        let mean = WheelSample::combination([(0.25, &a), (0.75, &b)].into_iter());
+        let expected = WheelSample {
+            y_over_q: 263.0 / 264.0,
+            ..numbered(250.0)
+        };
+        assert_eq!(mean, expected);
+    }
 
     /// A track frame turned by 0.3 rad, so that the track's axes are not the ground's.
     fn turned_track() -> TrackFrame {

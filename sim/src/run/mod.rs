@@ -1,12 +1,14 @@
-//! A run: scenario + vehicle + integrator. It starts from steady rolling, integrates output
-//! interval by output interval, and streams a [`Sample`] per output time to a [`Sink`]; it knows
+//! A run: scenario + vehicle + integrator. It starts from steady rolling, integrates, and
+//! streams a [`Sample`] per output time to a [`Sink`]; it knows
 //! nothing of files or plots. A wheel that lifts (a negative tread normal force) ends the run
 //! as a result; a failed solve ends it as a failure with its time and cause. Either way the
 //! samples up to then have been delivered.
 
+mod interpolated;
+
 use crate::integrate::{IntegrateError, Integrator, Stats};
-use crate::scenario::{Method, Scenario};
-use crate::vehicle::{Sample, SteadyRolling, Vehicle, VehicleError, VehicleOde};
+use crate::scenario::{Method, OutputMode, Scenario};
+use crate::vehicle::{Sample, SteadyRolling, Vehicle, VehicleError, VehicleOde, VehicleWorkspace};
 use std::time::Instant;
 
 /// Where the samples of a run go.
@@ -127,92 +129,129 @@ pub fn run(
     report
 }
 
-/// Integrates with the scenario's method: BDF steps freely and interpolates the output times
-/// (its `integrate` continues the history from call to call), Dormand-Prince lands on each.
+/// Integrates with the scenario's method: BDF steps freely and interpolates the outputs
+/// between its steps ([`interpolated`]), or evaluates the vehicle at each output time on its
+/// interpolated state (`OutputMode::Evaluated`); Dormand-Prince lands on each output time.
 fn integrate(
     scenario: &Scenario,
     vehicle: &Vehicle,
-    ws: &mut crate::vehicle::VehicleWorkspace,
+    ws: &mut VehicleWorkspace,
     y: &mut [f64],
     sink: &mut dyn Sink,
     progress: &mut dyn FnMut(f64),
     report: &mut RunReport,
 ) -> RunStatus {
     let i = &scenario.integrator;
-    match i.method {
-        Method::Implicit => {
-            integrate_with(&i.bdf(), scenario, vehicle, ws, y, sink, progress, report)
+    let mut out = Outputs {
+        vehicle,
+        sink,
+        progress,
+        report,
+    };
+    match (i.method, i.outputs) {
+        (Method::Implicit, OutputMode::Interpolated) => {
+            interpolated::integrate(&i.bdf(), scenario, vehicle, ws, y, &mut out)
         }
-        Method::Explicit => integrate_with(
-            &i.dopri5(),
-            scenario,
-            vehicle,
-            ws,
-            y,
-            sink,
-            progress,
-            report,
-        ),
+        (Method::Implicit, OutputMode::Evaluated) => {
+            integrate_with(&i.bdf(), scenario, vehicle, ws, y, &mut out)
+        }
+        (Method::Explicit, _) => integrate_with(&i.dopri5(), scenario, vehicle, ws, y, &mut out),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The output times: every `output_step` from 0, and the end of the run.
+fn output_time(scenario: &Scenario, k: usize) -> f64 {
+    if k == output_intervals(scenario) {
+        scenario.duration
+    } else {
+        k as f64 * scenario.output_step
+    }
+}
+
+fn output_intervals(scenario: &Scenario) -> usize {
+    (scenario.duration / scenario.output_step).round().max(1.0) as usize
+}
+
+/// Where each sample goes: the sink, the report and the progress bar; a lifting wheel ends the
+/// run there.
+struct Outputs<'a> {
+    vehicle: &'a Vehicle,
+    sink: &'a mut dyn Sink,
+    progress: &'a mut dyn FnMut(f64),
+    report: &'a mut RunReport,
+}
+
+impl Outputs<'_> {
+    /// Delivers a sample; `Some(status)` when the run ends with it.
+    fn emit(&mut self, sample: &Sample) -> Option<RunStatus> {
+        let t = sample.t;
+        self.report.sim_s = t;
+        if let Err(cause) = self.sink.record(sample) {
+            return Some(RunStatus::Failed { t, cause });
+        }
+        self.report.samples += 1;
+        (self.progress)(t);
+        self.vehicle
+            .wheels
+            .iter()
+            .zip(&sample.wheels)
+            .find(|(_, s)| s.n_tread < 0.0)
+            .map(|(w, s)| RunStatus::WheelLift {
+                t,
+                wheel: w.layout.name,
+                normal_force: s.n_tread,
+            })
+    }
+}
+
+/// The sample at (t, y), the vehicle evaluated there.
+fn evaluated_sample(
+    vehicle: &Vehicle,
+    ws: &mut VehicleWorkspace,
+    t: f64,
+    y: &[f64],
+    dydt: &mut [f64],
+    sample: &mut Sample,
+) -> Result<(), RunStatus> {
+    vehicle
+        .accelerations(ws, t, y, dydt)
+        .map_err(|e| RunStatus::Failed {
+            t,
+            cause: e.to_string(),
+        })?;
+    vehicle.sample(ws, t, sample);
+    Ok(())
+}
+
+/// Output interval by output interval, the vehicle evaluated at each output time.
 fn integrate_with<I: Integrator>(
     integrator: &I,
     scenario: &Scenario,
     vehicle: &Vehicle,
-    ws: &mut crate::vehicle::VehicleWorkspace,
+    ws: &mut VehicleWorkspace,
     y: &mut [f64],
-    sink: &mut dyn Sink,
-    progress: &mut dyn FnMut(f64),
-    report: &mut RunReport,
+    out: &mut Outputs,
 ) -> RunStatus {
     let mut iw = integrator.workspace(y.len());
     let mut dydt = vec![0.0; y.len()];
     let mut sample = Sample::default();
-    let intervals = (scenario.duration / scenario.output_step).round().max(1.0) as usize;
-    let mut t = 0.0;
-    for k in 0..=intervals {
-        let t_next = if k == intervals {
-            scenario.duration
-        } else {
-            k as f64 * scenario.output_step
-        };
+    for k in 0..=output_intervals(scenario) {
+        let t = output_time(scenario, k);
         if k > 0 {
             let mut ode = VehicleOde {
                 vehicle,
                 ws: &mut *ws,
             };
-            match integrator.integrate(&mut ode, t, t_next, y, &mut iw) {
-                Ok(stats) => report.integrator.add(&stats),
+            match integrator.integrate(&mut ode, output_time(scenario, k - 1), t, y, &mut iw) {
+                Ok(stats) => out.report.integrator.add(&stats),
                 Err(e) => return failure(e),
             }
         }
-        t = t_next;
-        report.sim_s = t;
-        if let Err(e) = vehicle.accelerations(ws, t, y, &mut dydt) {
-            return RunStatus::Failed {
-                t,
-                cause: e.to_string(),
-            };
+        if let Err(status) = evaluated_sample(vehicle, ws, t, y, &mut dydt, &mut sample) {
+            return status;
         }
-        vehicle.sample(ws, t, &mut sample);
-        if let Err(cause) = sink.record(&sample) {
-            return RunStatus::Failed { t, cause };
-        }
-        report.samples += 1;
-        progress(t);
-        if let Some((w, s)) = vehicle
-            .wheels
-            .iter()
-            .zip(&sample.wheels)
-            .find(|(_, s)| s.n_tread < 0.0)
-        {
-            return RunStatus::WheelLift {
-                t,
-                wheel: w.layout.name,
-                normal_force: s.n_tread,
-            };
+        if let Some(end) = out.emit(&sample) {
+            return end;
         }
     }
     RunStatus::Completed

@@ -1,0 +1,338 @@
+//! The implicit integrator's outputs between its steps. BDF takes steps of several output
+//! intervals (about 5 ms against the study's 1 ms outputs); evaluating the vehicle at every
+//! output time would cost more than the integration itself. Instead the vehicle is evaluated
+//! once at the end of each accepted step, and the wheel quantities at the output times inside
+//! the step are the polynomial through the last few step ends: the treatment of a DAE solver's
+//! algebraic variables (the tread normal forces are constraint multipliers), as DASSL and IDA
+//! interpolate them with their states. The body poses come from the model's sensors at the
+//! interpolated state, as the state itself is interpolated.
+//!
+//! The wheel forces are smooth between steps except where a contact opens or closes or a wheel
+//! passes onto the next track segment: a step that ends at a contact onset (an event the
+//! integrator located) or across which the set of wheels in flange, groove or tread contact or
+//! the segment under a wheel changed starts the history again, and the output times of the
+//! steps whose history is still shorter than [`MIN_POINTS`] are evaluated on the interpolated
+//! state instead, as with `OutputMode::Evaluated`.
+
+use super::{Outputs, evaluated_sample, failure, output_intervals, output_time};
+use crate::integrate::{Bdf, BdfWorkspace, Integrator};
+use crate::run::RunStatus;
+use crate::scenario::Scenario;
+use crate::vehicle::{PoseScratch, Sample, Vehicle, VehicleOde, VehicleWorkspace, WheelSample};
+
+/// Step ends an output polynomial needs (3: at least quadratic), and the most it uses (the
+/// polynomial's degree is at most the BDF order of the step, whose own interpolant has that
+/// degree, and at most [`MAX_POINTS`] - 1).
+pub const MIN_POINTS: usize = 3;
+pub const MAX_POINTS: usize = 4;
+
+/// Integrates with BDF step by step, delivering the samples at the output times.
+pub(super) fn integrate(
+    bdf: &Bdf,
+    scenario: &Scenario,
+    vehicle: &Vehicle,
+    ws: &mut VehicleWorkspace,
+    y: &mut [f64],
+    out: &mut Outputs,
+) -> RunStatus {
+    let mut iw = bdf.workspace(y.len());
+    let mut stepper = Stepper {
+        vehicle,
+        history: StepHistory::default(),
+        scratch: vehicle.pose_scratch(),
+        dydt: vec![0.0; y.len()],
+        y_out: vec![0.0; y.len()],
+        sample: Sample::default(),
+    };
+    let start = bdf.start(&mut VehicleOde { vehicle, ws }, 0.0, y, &mut iw);
+    if let Err(e) = start {
+        return failure(e);
+    }
+    let status = stepper.run(bdf, scenario, ws, &mut iw, y, out);
+    out.report.integrator.add(&iw.stats);
+    status
+}
+
+struct Stepper<'a> {
+    vehicle: &'a Vehicle,
+    history: StepHistory,
+    scratch: PoseScratch,
+    dydt: Vec<f64>,
+    y_out: Vec<f64>,
+    sample: Sample,
+}
+
+impl Stepper<'_> {
+    fn run(
+        &mut self,
+        bdf: &Bdf,
+        scenario: &Scenario,
+        ws: &mut VehicleWorkspace,
+        iw: &mut BdfWorkspace,
+        y: &mut [f64],
+        out: &mut Outputs,
+    ) -> RunStatus {
+        let last = output_intervals(scenario);
+        if let Err(status) = self.step_end(ws, iw, y, false) {
+            return status;
+        }
+        if let Some(end) = out.emit(&self.sample) {
+            return end;
+        }
+        let mut next = 1;
+        while next <= last {
+            let events = iw.stats.events;
+            let step = bdf.step(
+                &mut VehicleOde {
+                    vehicle: self.vehicle,
+                    ws: &mut *ws,
+                },
+                iw,
+            );
+            if let Err(e) = step {
+                return failure(e);
+            }
+            if let Err(status) = self.step_end(ws, iw, y, iw.stats.events > events) {
+                return status;
+            }
+            while next <= last && output_time(scenario, next) <= iw.t() {
+                if let Some(end) = self.output(output_time(scenario, next), ws, iw, out) {
+                    return end;
+                }
+                next += 1;
+            }
+        }
+        RunStatus::Completed
+    }
+
+    /// Evaluates the vehicle at the step's end and adds it to the history (started again at an
+    /// onset or a change of regime). Leaves the sample in `self.sample` and y at the step's
+    /// end.
+    fn step_end(
+        &mut self,
+        ws: &mut VehicleWorkspace,
+        iw: &BdfWorkspace,
+        y: &mut [f64],
+        onset: bool,
+    ) -> Result<(), RunStatus> {
+        let t = iw.t();
+        iw.interpolate(t, y);
+        evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
+        self.history.push(&self.sample, self.vehicle, onset);
+        Ok(())
+    }
+
+    /// The sample at output time t inside the last step, delivered.
+    fn output(
+        &mut self,
+        t: f64,
+        ws: &mut VehicleWorkspace,
+        iw: &BdfWorkspace,
+        out: &mut Outputs,
+    ) -> Option<RunStatus> {
+        iw.interpolate(t, &mut self.y_out);
+        let points = self.history.len().min(iw.order() + 1);
+        if points >= MIN_POINTS {
+            self.sample.t = t;
+            self.history.interpolate(t, points, &mut self.sample.wheels);
+            self.vehicle
+                .body_poses_at(&mut self.scratch, t, &self.y_out, &mut self.sample.bodies);
+        } else if let Err(status) = evaluated_sample(
+            self.vehicle,
+            ws,
+            t,
+            &self.y_out,
+            &mut self.dydt,
+            &mut self.sample,
+        ) {
+            return Some(status);
+        }
+        out.emit(&self.sample)
+    }
+}
+
+/// What must not change between the step ends an output polynomial passes through: per wheel,
+/// which of its contacts carry a force (tread, flange, groove) and the track segment under it,
+/// and the segment under each track-following frame (the curvature's rate jumps from one
+/// segment to the next, so neither the forces nor the motion relative to the frames are smooth
+/// across).
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Regime {
+    wheels: Vec<(bool, bool, bool, usize)>,
+    frames: Vec<usize>,
+}
+
+impl Regime {
+    fn set(&mut self, sample: &Sample, vehicle: &Vehicle) {
+        let (track, drive) = (vehicle.track(), vehicle.drive());
+        self.wheels.clear();
+        self.wheels.extend(sample.wheels.iter().map(|w| {
+            let contacts = (w.n_tread > 0.0, w.n_flange > 0.0, w.n_groove > 0.0);
+            (contacts.0, contacts.1, contacts.2, track.segment_index(w.s))
+        }));
+        let s_a = drive.arc_length_of_a(sample.t);
+        self.frames.clear();
+        self.frames.extend(
+            drive
+                .frames
+                .iter()
+                .map(|f| track.segment_index(s_a + f.ahead_of_a)),
+        );
+    }
+}
+
+/// The wheel samples at the last step ends (oldest first), all in one regime.
+#[derive(Default)]
+struct StepHistory {
+    times: [f64; MAX_POINTS],
+    wheels: [Vec<WheelSample>; MAX_POINTS],
+    len: usize,
+    regime: Regime,
+    newest: Regime,
+}
+
+impl StepHistory {
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Adds a step end, first starting the history again if the step ended at an onset or
+    /// the regime changed over it.
+    fn push(&mut self, sample: &Sample, vehicle: &Vehicle, onset: bool) {
+        self.newest.set(sample, vehicle);
+        if onset || self.newest != self.regime {
+            self.len = 0;
+            std::mem::swap(&mut self.regime, &mut self.newest);
+        }
+        if self.len == MAX_POINTS {
+            self.times.rotate_left(1);
+            self.wheels.rotate_left(1);
+            self.len -= 1;
+        }
+        self.times[self.len] = sample.t;
+        self.wheels[self.len].clone_from(&sample.wheels);
+        self.len += 1;
+    }
+
+    /// The wheels at t from the polynomial through the newest `points` step ends.
+    fn interpolate(&self, t: f64, points: usize, out: &mut Vec<WheelSample>) {
+        let first = self.len - points;
+        let times = &self.times[first..self.len];
+        let wheels = &self.wheels[first..self.len];
+        let mut weights = [0.0; MAX_POINTS];
+        for (j, w) in weights.iter_mut().take(points).enumerate() {
+            *w = lagrange_weight(times, j, t);
+        }
+        out.clear();
+        out.extend((0..wheels[0].len()).map(|i| {
+            WheelSample::combination(weights.iter().zip(wheels).map(|(&w, s)| (w, &s[i])))
+        }));
+    }
+}
+
+/// The Lagrange basis polynomial of node j over `times`, at t.
+pub fn lagrange_weight(times: &[f64], j: usize, t: f64) -> f64 {
+    times
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| i != j)
+        .map(|(_, &ti)| (t - ti) / (times[j] - ti))
+        .product()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Step `k`'s end (0.1 ms apart, so that the track frames stay on their segment), the
+    /// wheels at arc length s.
+    fn sample(k: usize, flange: [f64; 2], s: f64) -> Sample {
+        let t = k as f64 * 1e-4;
+        let wheel = |n_flange| WheelSample {
+            n_tread: 40e3,
+            n_flange,
+            fy_tread: 1e7 * t,
+            s,
+            ..Default::default()
+        };
+        Sample {
+            t,
+            wheels: flange.into_iter().map(wheel).collect(),
+            bodies: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_history_starts_again_where_a_contact_or_a_segment_changes() {
+        let vehicle = Scenario::default()
+            .vehicle(&crate::vehicle::layout::ALL[0])
+            .unwrap();
+        let boundary = vehicle.track().segments()[2].start_s;
+        let mut history = StepHistory::default();
+        for k in 0..6 {
+            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle, false);
+        }
+        assert_eq!(history.len(), MAX_POINTS);
+        // The newest points, oldest first: a linear fy is reproduced between them.
+        let mut wheels = Vec::new();
+        history.interpolate(4.5e-4, 3, &mut wheels);
+        assert!(
+            (wheels[1].fy_tread - 4.5e3).abs() < 1e-9,
+            "{}",
+            wheels[1].fy_tread
+        );
+        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &vehicle, false);
+        assert_eq!(history.len(), MAX_POINTS);
+        let restarts = [
+            sample(7, [1.0, 7e3], boundary - 0.5),
+            sample(8, [1.0, 0.0], boundary - 0.5),
+            sample(9, [1.0, 0.0], boundary + 0.5),
+        ];
+        for s in &restarts {
+            history.push(s, &vehicle, false);
+            assert_eq!(history.len(), 1, "at {}", s.t);
+        }
+        history.push(&sample(10, [1.0, 0.0], boundary + 0.5), &vehicle, false);
+        assert_eq!(history.len(), 2);
+        history.push(&sample(11, [1.0, 0.0], boundary + 0.5), &vehicle, true);
+        assert_eq!(history.len(), 1);
+    }
+
+    #[test]
+    fn the_history_starts_again_where_a_track_frame_changes_segment() {
+        let vehicle = Scenario::default()
+            .vehicle(&crate::vehicle::layout::ALL[0])
+            .unwrap();
+        let drive = vehicle.drive();
+        let frame = drive.frames[0].ahead_of_a;
+        let boundary = vehicle.track().segments()[1].start_s;
+        // The times at which the first frame is 1 mm before and after the boundary.
+        let t = |s: f64| (s - frame - drive.arc_length_of_a(0.0)) / drive.speed;
+        let at = |t: f64| Sample {
+            t,
+            ..sample(0, [0.0, 0.0], 1.0)
+        };
+        let mut history = StepHistory::default();
+        history.push(&at(t(boundary - 2e-3)), &vehicle, false);
+        history.push(&at(t(boundary - 1e-3)), &vehicle, false);
+        assert_eq!(history.len(), 2);
+        history.push(&at(t(boundary + 1e-3)), &vehicle, false);
+        assert_eq!(history.len(), 1);
+    }
+
+    #[test]
+    fn lagrange_weights_reproduce_a_cubic_exactly() {
+        let times = [0.0, 0.004, 0.0093, 0.0141];
+        let cubic = |t: f64| 3.0 - 2.0 * t + 50.0 * t * t - 7000.0 * t * t * t;
+        for t in [0.0095, 0.012, 0.0141] {
+            let value: f64 = (0..4)
+                .map(|j| lagrange_weight(&times, j, t) * cubic(times[j]))
+                .sum();
+            assert!(
+                (value - cubic(t)).abs() < 1e-14,
+                "{value} against {}",
+                cubic(t)
+            );
+        }
+    }
+}
