@@ -22,6 +22,8 @@ pub struct ResultFiles {
     bodies: BufWriter<File>,
     wheel_names: Vec<&'static str>,
     body_names: Vec<&'static str>,
+    /// One row being formatted (reused: a run writes tens of thousands).
+    line: Vec<u8>,
     pub summary: SummaryBuilder,
 }
 
@@ -40,6 +42,7 @@ impl ResultFiles {
             bodies: open("bodies.csv", BODIES_HEADER)?,
             wheel_names: vehicle.wheels.iter().map(|w| w.layout.name).collect(),
             body_names: vehicle.bodies.iter().map(|b| b.layout.name).collect(),
+            line: Vec::with_capacity(512),
             summary: SummaryBuilder::new(SummarySetup::of(scenario, vehicle)),
         })
     }
@@ -65,12 +68,13 @@ impl ResultFiles {
                 w.y_lateral,
                 w.q_vertical,
             ];
-            write_row(&mut self.wheels, &t, name, &values)?;
+            write_row(&mut self.wheels, &mut self.line, &t, name, &values)?;
         }
         for (name, b) in self.body_names.iter().zip(&s.bodies) {
             let [x, y, z] = b.position;
             write_row(
                 &mut self.bodies,
+                &mut self.line,
                 &t,
                 name,
                 &[x, y, z, b.roll, b.pitch, b.yaw],
@@ -94,17 +98,23 @@ impl ResultFiles {
     }
 }
 
-fn write_row(w: &mut impl Write, t: &str, name: &str, values: &[f64]) -> io::Result<()> {
-    let mut line = Vec::with_capacity(16 * (values.len() + 2));
+fn write_row(
+    w: &mut impl Write,
+    line: &mut Vec<u8>,
+    t: &str,
+    name: &str,
+    values: &[f64],
+) -> io::Result<()> {
+    line.clear();
     line.extend_from_slice(t.as_bytes());
     line.push(b',');
     line.extend_from_slice(name.as_bytes());
     for v in values {
         line.push(b',');
-        write_general(&mut line, *v);
+        write_general(line, *v);
     }
     line.push(b'\n');
-    w.write_all(&line)
+    w.write_all(line)
 }
 
 impl Sink for ResultFiles {

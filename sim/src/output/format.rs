@@ -88,13 +88,39 @@ pub fn write_general(out: &mut Vec<u8>, x: f64) {
         out.push(b'.');
         out.extend_from_slice(&digits[1..]);
         out.push(b'e');
-        out.extend_from_slice(e.to_string().as_bytes());
+        write_exponent(out, e);
     }
+}
+
+/// A decimal exponent as `{}` prints it (`-5`, `12`, `-308`), without formatting machinery.
+fn write_exponent(out: &mut Vec<u8>, e: i32) {
+    if e < 0 {
+        out.push(b'-');
+    }
+    let magnitude = e.unsigned_abs();
+    let digits = [magnitude / 100, magnitude / 10 % 10, magnitude % 10];
+    let first = if magnitude >= 100 {
+        0
+    } else if magnitude >= 10 {
+        1
+    } else {
+        2
+    };
+    out.extend(digits[first..].iter().map(|&d| b'0' + d as u8));
 }
 
 #[cfg(test)]
 mod tests {
-    use super::general;
+    use super::{general, write_exponent};
+
+    #[test]
+    fn exponents_print_as_std_prints_them() {
+        for e in -330..=330 {
+            let mut out = Vec::new();
+            write_exponent(&mut out, e);
+            assert_eq!(String::from_utf8(out).unwrap(), e.to_string());
+        }
+    }
 
     /// The reference: std's exact formatting (the first implementation).
     fn by_std(x: f64) -> String {

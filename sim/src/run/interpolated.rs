@@ -15,14 +15,17 @@
 //! state instead, as with `OutputMode::Evaluated`.
 
 use super::{Outputs, evaluated_sample, failure, output_intervals, output_time};
-use crate::integrate::{Bdf, BdfWorkspace, Integrator};
+use crate::integrate::{Bdf, BdfWorkspace, Integrator, OdeSystem};
 use crate::run::RunStatus;
 use crate::scenario::Scenario;
-use crate::vehicle::{PoseScratch, Sample, Vehicle, VehicleOde, VehicleWorkspace, WheelSample};
+use crate::vehicle::{
+    PoseScratch, Sample, Vehicle, VehicleError, VehicleOde, VehicleWorkspace, WheelSample,
+};
 
 /// Step ends an output polynomial needs (3: at least quadratic), and the most it uses (the
 /// polynomial's degree is at most the BDF order of the step, whose own interpolant has that
-/// degree, and at most [`MAX_POINTS`] - 1).
+/// degree, but at least 2, and at most [`MAX_POINTS`] - 1: after a first-order step the
+/// quadratic still agrees with the evaluated outputs to 1e-5 of the peak force).
 pub const MIN_POINTS: usize = 3;
 pub const MAX_POINTS: usize = 4;
 
@@ -44,13 +47,61 @@ pub(super) fn integrate(
         y_out: vec![0.0; y.len()],
         sample: Sample::default(),
     };
-    let start = bdf.start(&mut VehicleOde { vehicle, ws }, 0.0, y, &mut iw);
-    if let Err(e) = start {
+    let mut ode = SteppedOde {
+        inner: VehicleOde { vehicle, ws },
+        evaluated_t: f64::NAN,
+        evaluated_y: vec![0.0; y.len()],
+        dydt: vec![0.0; y.len()],
+    };
+    if let Err(e) = bdf.start(&mut ode, 0.0, y, &mut iw) {
         return failure(e);
     }
-    let status = stepper.run(bdf, scenario, ws, &mut iw, y, out);
+    let status = stepper.run(bdf, scenario, &mut ode, &mut iw, y, out);
     out.report.integrator.add(&iw.stats);
     status
+}
+
+/// The vehicle's ODE whose event functions evaluate the vehicle fully (the normal-creep loop
+/// too) and remember where: the step's end, where the integrator evaluates them last, then
+/// needs no evaluation of its own for its sample.
+struct SteppedOde<'a> {
+    inner: VehicleOde<'a>,
+    /// The state of the last full evaluation by `events` (NaN: none since the last `rhs`).
+    evaluated_t: f64,
+    evaluated_y: Vec<f64>,
+    dydt: Vec<f64>,
+}
+
+impl SteppedOde<'_> {
+    fn evaluated_at(&self, t: f64, y: &[f64]) -> bool {
+        self.evaluated_t == t && self.evaluated_y == y
+    }
+}
+
+impl OdeSystem for SteppedOde<'_> {
+    type Error = VehicleError;
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), VehicleError> {
+        self.evaluated_t = f64::NAN;
+        self.inner.rhs(t, y, dydt)
+    }
+    fn inactive_components(&self, mask: &mut [bool]) {
+        self.inner.inactive_components(mask)
+    }
+    fn event_count(&self) -> usize {
+        self.inner.event_count()
+    }
+    fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), VehicleError> {
+        self.evaluated_t = f64::NAN;
+        let vehicle = self.inner.vehicle;
+        vehicle.accelerations(self.inner.ws, t, y, &mut self.dydt)?;
+        Vehicle::gaps_of(self.inner.ws, g);
+        self.evaluated_t = t;
+        self.evaluated_y.copy_from_slice(y);
+        Ok(())
+    }
 }
 
 struct Stepper<'a> {
@@ -67,13 +118,13 @@ impl Stepper<'_> {
         &mut self,
         bdf: &Bdf,
         scenario: &Scenario,
-        ws: &mut VehicleWorkspace,
+        ode: &mut SteppedOde,
         iw: &mut BdfWorkspace,
         y: &mut [f64],
         out: &mut Outputs,
     ) -> RunStatus {
         let last = output_intervals(scenario);
-        if let Err(status) = self.step_end(ws, iw, y, false) {
+        if let Err(status) = self.step_end(ode, iw, y, false) {
             return status;
         }
         if let Some(end) = out.emit(&self.sample) {
@@ -82,21 +133,14 @@ impl Stepper<'_> {
         let mut next = 1;
         while next <= last {
             let events = iw.stats.events;
-            let step = bdf.step(
-                &mut VehicleOde {
-                    vehicle: self.vehicle,
-                    ws: &mut *ws,
-                },
-                iw,
-            );
-            if let Err(e) = step {
+            if let Err(e) = bdf.step(ode, iw) {
                 return failure(e);
             }
-            if let Err(status) = self.step_end(ws, iw, y, iw.stats.events > events) {
+            if let Err(status) = self.step_end(ode, iw, y, iw.stats.events > events) {
                 return status;
             }
             while next <= last && output_time(scenario, next) <= iw.t() {
-                if let Some(end) = self.output(output_time(scenario, next), ws, iw, out) {
+                if let Some(end) = self.output(output_time(scenario, next), ode.inner.ws, iw, out) {
                     return end;
                 }
                 next += 1;
@@ -110,14 +154,19 @@ impl Stepper<'_> {
     /// end.
     fn step_end(
         &mut self,
-        ws: &mut VehicleWorkspace,
+        ode: &mut SteppedOde,
         iw: &BdfWorkspace,
         y: &mut [f64],
         onset: bool,
     ) -> Result<(), RunStatus> {
         let t = iw.t();
         iw.interpolate(t, y);
-        evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
+        if ode.evaluated_at(t, y) {
+            self.vehicle.sample(ode.inner.ws, t, &mut self.sample);
+        } else {
+            let ws = &mut *ode.inner.ws;
+            evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
+        }
         self.history.push(&self.sample, self.vehicle, onset);
         Ok(())
     }
@@ -131,7 +180,7 @@ impl Stepper<'_> {
         out: &mut Outputs,
     ) -> Option<RunStatus> {
         iw.interpolate(t, &mut self.y_out);
-        let points = self.history.len().min(iw.order() + 1);
+        let points = self.history.len().min(iw.order().max(2) + 1);
         if points >= MIN_POINTS {
             self.sample.t = t;
             self.history.interpolate(t, points, &mut self.sample.wheels);

@@ -479,11 +479,16 @@ impl Vehicle {
     ) -> Result<(), VehicleError> {
         self.load(ws, t, y);
         self.solve(ws, t, false)?;
+        Self::gaps_of(ws, gaps);
+        Ok(())
+    }
+
+    /// The gaps of [`Vehicle::contact_gaps`] at the state last evaluated in `ws`.
+    pub fn gaps_of(ws: &VehicleWorkspace, gaps: &mut [f64]) {
         for (pair, w) in gaps.chunks_mut(2).zip(&ws.wheels) {
             pair[0] = w.flange.gap;
             pair[1] = w.groove.map_or(f64::INFINITY, |g| g.gap);
         }
-        Ok(())
     }
 
     /// Puts the state y and the prescribed motion at t into the workspace.
