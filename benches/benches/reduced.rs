@@ -1,7 +1,7 @@
 //! The reduced (coordinate-partitioning) dynamics of each loop model: assembly of the dependent
 //! positions and rates (Newton on Phi, warm-started a small step away), Phi_q, the factorisation
 //! of Phi_u, M~ and Q~, and q'' and lambda, with the generated equations against the numeric
-//! engine, in one run so the ratios are comparable.
+//! engine and the interpreter, in one run so the ratios are comparable.
 use benches::engines;
 use criterion::{Criterion, criterion_group, criterion_main};
 use sim::constraints::ode::ReducedOde;
@@ -38,10 +38,7 @@ fn reduced(c: &mut Criterion) {
             continue;
         };
         let mut group = c.benchmark_group(format!("reduced/{name}"));
-        for (engine, model) in engines(name)
-            .into_iter()
-            .filter(|(e, _)| *e != "interpreted")
-        {
+        for (engine, model) in engines(name) {
             let params = model.info().default_parameters();
             let sys = ConstrainedSystem::new(model.as_ref());
             let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();

@@ -1,41 +1,52 @@
-//! One right-hand side of a study vehicle in the curve (assembly on the tread constraints,
-//! the wheels' kinematics, flange and groove forces, the normal-creep loop, q''), with the
-//! generated equations against the numeric engine, in one run so the ratio is comparable.
-//! The state: 3 s into the study's scenario (front wheels in the arc, flanging).
-use codegen::NumericModel;
-use criterion::{Criterion, criterion_group, criterion_main};
-use model_api::Dynamics;
+//! The study's vehicles, in one run so the ratios are comparable:
+//!
+//! - `vehicle_rhs/<bogie>/<engine>`: one right-hand side in the curve (assembly on the tread
+//!   constraints, the wheels' kinematics, flange and groove forces, the normal-creep loop, the
+//!   reduction and q''), with the generated equations, the numeric engine and the interpreter
+//!   (behind a lock, `benches::Locked`). The state: 3 s into the study's scenario (front wheels
+//!   in the arc, flanging).
+//! - `vehicle_run/<bogie>/<integrator>`: one whole 8 s run of the study's scenario (7 m/s into
+//!   the 50 m curve, rtol 1e-6), implicit (BDF) against explicit (Dormand-Prince), with outputs
+//!   every 10 ms as in `work_precision` (so that the samples do not mask the integrators) and
+//!   no output kept. An explicit run of BA takes several seconds, so this group takes criterion's
+//!   smallest sample (10) in flat sampling, one run per sample: about 2 minutes in all.
+use benches::{Discard, shared_engines};
+use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use sim::integrate::{Integrator, Stats};
-use sim::scenario::Scenario;
+use sim::run::{RunStatus, run};
+use sim::scenario::{Method, Scenario, ScenarioRequest};
 use sim::vehicle::{VehicleOde, layout};
 use std::hint::black_box;
+use std::time::Duration;
 
 const T: f64 = 3.0;
+const BOGIES: [&str; 3] = ["bw", "bi", "ba"];
+
+/// The state of a bogie `T` s into the study's scenario.
+fn state_in_the_curve(scenario: &Scenario, name: &str) -> Vec<f64> {
+    let layout = layout::layout(name).expect("a bogie");
+    let vehicle = scenario.vehicle(layout).expect("builds");
+    let mut ws = vehicle.workspace().expect("workspace");
+    let (mut y, _) = vehicle.steady_rolling(&mut ws).expect("equilibrium");
+    let integrator = scenario.integrator.dopri5();
+    let mut iw = integrator.workspace(y.len());
+    let mut ode = VehicleOde {
+        vehicle: &vehicle,
+        ws: &mut ws,
+    };
+    let _: Stats = integrator
+        .integrate(&mut ode, 0.0, T, &mut y, &mut iw)
+        .expect("runs");
+    y
+}
 
 fn vehicle_rhs(c: &mut Criterion) {
     let scenario = Scenario::default();
-    for name in ["bw", "bi", "ba"] {
+    for name in BOGIES {
         let layout = layout::layout(name).expect("a bogie");
-        let vehicle = scenario.vehicle(layout).expect("builds");
-        let mut ws = vehicle.workspace().expect("workspace");
-        let (mut y, _) = vehicle.steady_rolling(&mut ws).expect("equilibrium");
-        let integrator = scenario.integrator.dopri5();
-        let mut iw = integrator.workspace(y.len());
-        let mut ode = VehicleOde {
-            vehicle: &vehicle,
-            ws: &mut ws,
-        };
-        let _: Stats = integrator
-            .integrate(&mut ode, 0.0, T, &mut y, &mut iw)
-            .expect("runs");
-        let spec = model_spec::load(generated::spec_path(name).expect("compiled-in").as_ref())
-            .expect("spec");
+        let y = state_in_the_curve(&scenario, name);
         let mut group = c.benchmark_group(format!("vehicle_rhs/{name}"));
-        let engines: [(&str, Box<dyn Dynamics + Send + Sync>); 2] = [
-            ("generated", generated::by_name(name).expect("compiled-in")),
-            ("numeric", Box::new(NumericModel::new(spec))),
-        ];
-        for (engine, model) in engines {
+        for (engine, model) in shared_engines(name) {
             let vehicle = scenario.vehicle_with(layout, model).expect("builds");
             let mut ws = vehicle.workspace().expect("workspace");
             let mut dydt = vec![0.0; y.len()];
@@ -55,5 +66,42 @@ fn vehicle_rhs(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, vehicle_rhs);
-criterion_main!(benches);
+fn vehicle_run(c: &mut Criterion) {
+    let base = Scenario::resolve(&ScenarioRequest {
+        output_step: Some(0.01),
+        ..Default::default()
+    })
+    .expect("the study's scenario");
+    for name in BOGIES {
+        let mut group = c.benchmark_group(format!("vehicle_run/{name}"));
+        group.sampling_mode(SamplingMode::Flat);
+        for (integrator, method) in [
+            ("implicit", Method::Implicit),
+            ("explicit", Method::Explicit),
+        ] {
+            let mut scenario = base.clone();
+            scenario.integrator.method = method;
+            let vehicle = scenario.vehicle(layout::layout(name).expect("a bogie"));
+            let vehicle = vehicle.expect("builds");
+            group.bench_function(integrator, |b| {
+                b.iter(|| {
+                    let report = run(&scenario, &vehicle, &mut Discard, &mut |_| {});
+                    assert_eq!(report.status, RunStatus::Completed, "{name} {integrator}");
+                    black_box(report.integrator.evaluations)
+                })
+            });
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(rhs, vehicle_rhs);
+criterion_group! {
+    name = runs;
+    config = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(1))
+        .measurement_time(Duration::from_secs(1));
+    targets = vehicle_run
+}
+criterion_main!(rhs, runs);
