@@ -11,11 +11,12 @@
 //!   no output kept. An explicit run of BA takes several seconds, so this group takes criterion's
 //!   smallest sample (10) in flat sampling, one run per sample: about 2 minutes in all.
 use benches::{Discard, shared_engines};
-use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, SamplingMode, criterion_group, criterion_main};
 use sim::integrate::{Integrator, Stats};
 use sim::run::{RunStatus, run};
 use sim::scenario::{Method, Scenario, ScenarioRequest};
-use sim::vehicle::{VehicleOde, layout};
+use sim::vehicle::{Vehicle, VehicleOde, layout};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -61,9 +62,39 @@ fn vehicle_rhs(c: &mut Criterion) {
                     black_box(dydt[0])
                 })
             });
+            if engine == "generated" {
+                parts(&mut group, &vehicle, &y);
+            }
         }
         group.finish();
     }
+}
+
+/// The first parts of a right-hand side, each including the one before: the assembly of y on
+/// the constraints (the kinematics and Newton on the tread and loop rows), then the contact
+/// state (assembly, the wheels' kinematics, flange and groove contacts: the event functions'
+/// evaluation); the rest of a right-hand side is the normal-creep loop and q''.
+fn parts(group: &mut BenchmarkGroup<WallTime>, vehicle: &Vehicle, y: &[f64]) {
+    let mut ws = vehicle.workspace().expect("workspace");
+    let mut assembled = y.to_vec();
+    group.bench_function("generated/assembly", |b| {
+        b.iter(|| {
+            assembled.copy_from_slice(y);
+            vehicle
+                .assemble(&mut ws, T, black_box(&mut assembled))
+                .expect("assembles");
+            black_box(assembled[0])
+        })
+    });
+    let mut gaps = vec![0.0; 2 * vehicle.wheels.len()];
+    group.bench_function("generated/contact_state", |b| {
+        b.iter(|| {
+            vehicle
+                .contact_gaps(&mut ws, T, black_box(y), &mut gaps)
+                .expect("evaluates");
+            black_box(gaps[0])
+        })
+    });
 }
 
 fn vehicle_run(c: &mut Criterion) {
