@@ -4,7 +4,8 @@
 //!   constraints, the wheels' kinematics, flange and groove forces, the normal-creep loop, the
 //!   reduction and q''), with the generated equations, the numeric engine and the interpreter
 //!   (behind a lock, `benches::Locked`). The state: 3 s into the study's scenario (front wheels
-//!   in the arc, flanging).
+//!   in the arc, flanging). With the generated equations also its first parts,
+//!   `generated/assembly` and `generated/contact_state`.
 //! - `vehicle_run/<bogie>/<integrator>`: one whole 8 s run of the study's scenario (7 m/s into
 //!   the 50 m curve, rtol 1e-6), implicit (BDF) against explicit (Dormand-Prince), with outputs
 //!   every 10 ms as in `work_precision` (so that the samples do not mask the integrators) and
