@@ -2,16 +2,18 @@
 //! the same sweep of the three bogies over a grid of speeds once per worker count, each in a
 //! fresh process (this binary again), so that each has its own peak memory; reports per worker
 //! count the runs per second (wall time), the CPU time of the process (all its threads, from
-//! `/proc/self/stat`, so that other jobs sharing the machine can be told apart), the peak
-//! resident memory (VmHWM), the speed-up over the first count and the memory per extra worker.
+//! `/proc/self/stat` in 10 ms ticks, so that other jobs sharing the machine can be told apart),
+//! the peak resident memory (VmHWM), the speed-up over the first count and the memory per extra
+//! worker.
 //!
 //! `cargo bench -p benches --bench sweep_throughput -- [RUNS] [--jobs 1,2] [--duration S]
 //! [--output-step S]`
 //!
 //! RUNS (default 60) is rounded up to a multiple of 3: bw, bi and ba, each at RUNS / 3 speeds
 //! evenly spaced over 6 to 8 m/s, into the study's 50 m curve, the study's 8 s with outputs
-//! every 1 ms (or the options' values), as `tram sweep --model bw,bi,ba --grid speed=... --jobs N` runs them
-//! (the summary only, no histories), into a temporary folder that is removed afterwards.
+//! every 1 ms (or the options' values), as `tram sweep --model bw,bi,ba --grid speed=...
+//! --jobs N` runs them (the summary only, no histories), into a temporary folder that is
+//! removed afterwards. Linux only (`/proc`); a bad argument is a message and exit code 2.
 use benches::ProcessUsage;
 use sim::sweep::{BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, run_sweep};
 use std::path::PathBuf;
@@ -200,7 +202,8 @@ fn mib(kib: u64) -> f64 {
     kib as f64 / 1024.0
 }
 
-fn report(all: &[Measured]) {
+/// One row per worker count, the first the reference of the speed-up.
+fn report_table(all: &[Measured]) {
     println!(
         "| jobs | runs | failed | wall (s) | runs/s | CPU (s) | CPU per run (s) | CPU / wall | peak RSS (MiB) | growth in the sweep (MiB) | speed-up | 1000 runs at this rate (s) |"
     );
@@ -223,7 +226,11 @@ fn report(all: &[Measured]) {
             1000.0 / m.rate()
         );
     }
-    println!();
+}
+
+/// The memory of each worker count beyond the first's, per extra worker.
+fn report_memory(all: &[Measured]) {
+    let first = all[0];
     println!(
         "before the sweep (its plan built): peak RSS {:.1} MiB",
         mib(first.base_kib)
@@ -262,7 +269,9 @@ fn run_all(settings: &Settings) -> Result<(), String> {
         );
         all.push(m);
     }
-    report(&all);
+    report_table(&all);
+    println!();
+    report_memory(&all);
     println!("load average at the end: {}", load_average());
     Ok(())
 }
