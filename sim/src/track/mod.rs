@@ -191,6 +191,22 @@ impl Segment {
         }
     }
 
+    /// Integral of (cos theta, sin theta) from `from` to `sigma` within a quarter of a metre or
+    /// so, given the sine and cosine of the heading at `sigma`: 4-point Gauss-Legendre on the
+    /// heading's offsets from there (under 0.1 rad). On a piece of length h the rule's error is
+    /// h^9 (4!)^4 / (9 (8!)^3) times the integrand's 8th derivative: for h <= 0.25 m and radii
+    /// above 2.5 m below 1e-20 m.
+    fn tangent_integral_near(&self, from: f64, sigma: f64, sin: f64, cos: f64) -> Vector2<f64> {
+        let (h, heading) = (sigma - from, self.heading_at(sigma));
+        let mut piece = Vector2::zeros();
+        for (node, weight) in GAUSS_LEGENDRE_4 {
+            let u = from + 0.5 * h * (node + 1.0);
+            let (sin_d, cos_d) = small_sin_cos(self.heading_at(u) - heading);
+            piece += weight * Vector2::new(cos_d, sin_d);
+        }
+        0.5 * h * Vector2::new(cos * piece.x - sin * piece.y, sin * piece.x + cos * piece.y)
+    }
+
     /// Integral of (cos theta, sin theta) from 0 to sigma, Gauss-Legendre per panel.
     fn integrate_tangent(&self, sigma: f64) -> Vector2<f64> {
         // Heading change rate bound over [0, sigma] sets the panel count (<= 0.1 rad per panel).
@@ -223,6 +239,25 @@ impl Segment {
     }
 }
 
+/// Arc length between a transition's knots (m): [`Track::frame`] integrates over at most half
+/// of it, where the heading turns by less than 0.1 rad for any radius above 2.5 m.
+pub const KNOT_SPACING: f64 = 0.5;
+
+/// A transition's knots: (sigma, position from its start) every [`KNOT_SPACING`] and at its
+/// end; none for other segments.
+fn transition_knots(seg: &Segment) -> Vec<(f64, Vector2<f64>)> {
+    if !matches!(seg.kind, SegmentKind::Transition { .. }) {
+        return Vec::new();
+    }
+    let n = (seg.length / KNOT_SPACING).ceil() as usize;
+    (0..=n)
+        .map(|k| {
+            let sigma = (k as f64 * KNOT_SPACING).min(seg.length);
+            (sigma, seg.integrate_tangent(sigma))
+        })
+        .collect()
+}
+
 /// How far past the track's end a point may project (m): the last segment is continued this far
 /// (a continued arc would otherwise close into a phantom circle that passes near the start).
 pub const PROJECTION_END_EXTENSION: f64 = 20.0;
@@ -247,6 +282,14 @@ const GAUSS_LEGENDRE_8: [(f64, f64); 8] = [
     (0.525_532_409_916_329, 0.313_706_645_877_887_3),
     (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
     (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+];
+
+/// 4-point Gauss-Legendre nodes and weights on [-1, 1].
+const GAUSS_LEGENDRE_4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_85),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_85),
 ];
 
 /// The track's frame at an arc length.
@@ -283,6 +326,9 @@ pub struct Track {
     segments: Vec<Segment>,
     /// The segments by arc length, for the full projection (built with the track).
     index: SegmentIndex,
+    /// Per segment, for transitions: positions every [`KNOT_SPACING`] along it (built with the
+    /// track), from which [`Track::frame`] integrates only the last piece.
+    knots: Vec<Vec<(f64, Vector2<f64>)>>,
     /// Gauge between the gauge faces (m).
     pub gauge: f64,
     pub rail_profile: RailProfile,
@@ -408,6 +454,7 @@ impl TrackBuilder {
             )));
         }
         track.index = SegmentIndex::new(&track.segments);
+        track.knots = track.segments.iter().map(transition_knots).collect();
         Ok(track)
     }
 
@@ -425,6 +472,7 @@ impl Track {
             track: Track {
                 segments: Vec::new(),
                 index: SegmentIndex::default(),
+                knots: Vec::new(),
                 gauge,
                 rail_profile,
                 cant: 0.0,
@@ -534,10 +582,29 @@ impl Track {
         }
     }
 
+    /// Position, heading and its sine and cosine at `s`: [`Segment::pose_at`], but inside a
+    /// transition from its nearest knot.
+    fn pose(&self, s: f64) -> (Vector2<f64>, f64, f64, f64) {
+        let (seg, sigma) = self.local(s);
+        if matches!(seg.kind, SegmentKind::Transition { .. })
+            && s >= 0.0
+            && (0.0..=seg.length).contains(&sigma)
+        {
+            let knots = &self.knots[self.segment_index(s)];
+            let k = ((sigma / KNOT_SPACING).round() as usize).min(knots.len() - 1);
+            let heading = seg.heading_at(sigma);
+            let (sin, cos) = heading.sin_cos();
+            let (sigma_k, p_k) = knots[k];
+            let p = seg.start_position + p_k + seg.tangent_integral_near(sigma_k, sigma, sin, cos);
+            return (p, heading, sin, cos);
+        }
+        seg.pose_at(sigma)
+    }
+
     /// Position, heading, curvature and the track's unit vectors at `s`.
     pub fn frame(&self, s: f64) -> TrackFrame {
         let (seg, sigma) = self.local(s);
-        let (p, heading, sin_h, cos_h) = seg.pose_at(sigma);
+        let (p, heading, sin_h, cos_h) = self.pose(s);
         let tangent = Vector3::new(cos_h, sin_h, 0.0);
         let level_lateral = Vector3::new(-sin_h, cos_h, 0.0);
         // Cant: rotate lateral and up about the tangent; positive cant raises the right rail.
@@ -740,6 +807,28 @@ mod tests {
             }
         }
         assert!(most <= 4, "{most} iterations");
+    }
+
+    /// The frames inside a transition (from its knots) against the positions integrated from
+    /// its start, the study's and a tight one of 10 m radius, every 7 cm.
+    #[test]
+    fn frames_from_the_knots_match_the_integrated_positions() {
+        for radius in [50.0, 10.0] {
+            let track = Track::builder(STANDARD_GAUGE, RailProfile::study())
+                .straight(5.0)
+                .transition(7.3, radius, Side::Left)
+                .arc(5.0, radius, Side::Left)
+                .build();
+            let seg = track.segments()[1];
+            for i in 0..=105 {
+                let sigma = 7.3 * f64::from(i) / 105.0;
+                let frame = track.frame(5.0 + sigma);
+                let integrated = seg.start_position + seg.integrate_tangent(sigma);
+                let error = (frame.position.xy() - integrated).norm();
+                assert!(error < 1e-14, "R {radius} sigma {sigma}: {error:e}");
+                assert!((frame.heading - seg.heading_at(sigma)).abs() < 1e-15);
+            }
+        }
     }
 
     /// The series against the library's sine and cosine over the range the panels use.
