@@ -49,7 +49,8 @@ fn error_constant(k: usize) -> f64 {
 }
 
 /// The BDF integrator's settings. The error test per component is
-/// `|err_i| <= atol + rtol * |y_i|` in the root-mean-square norm.
+/// `|err_i| <= atol w_i + rtol * |y_i|` in the root-mean-square norm, w the system's
+/// [`OdeSystem::absolute_tolerance_weights`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bdf {
     pub rtol: f64,
@@ -100,6 +101,8 @@ pub struct BdfWorkspace {
     f0: Vec<f64>,
     dy: Vec<f64>,
     scale: Vec<f64>,
+    /// The system's weights of atol per component.
+    atol_weights: Vec<f64>,
     /// Event functions at the last accepted point and scratch for locating onsets; the history
     /// before the current step, to take it again when it crossed an onset.
     g_old: Vec<f64>,
@@ -234,7 +237,11 @@ impl Bdf {
         ws.d.iter_mut().for_each(|v| *v = 0.0);
         ws.d[..n].copy_from_slice(y0);
         rhs(sys, t0, y0, &mut ws.f0, &mut ws.stats)?;
-        let h = self.h_init.unwrap_or_else(|| self.initial_step(y0, &ws.f0));
+        ws.atol_weights.fill(1.0);
+        sys.absolute_tolerance_weights(&mut ws.atol_weights);
+        let h = self
+            .h_init
+            .unwrap_or_else(|| self.initial_step(y0, &ws.f0, &ws.atol_weights));
         ws.h = h.clamp(self.h_min, self.h_max);
         for c in 0..n {
             ws.d[n + c] = ws.h * ws.f0[c];
@@ -256,8 +263,12 @@ impl Bdf {
     }
 
     /// A first step whose explicit-Euler change is about 1 % of the tolerance scale.
-    fn initial_step(&self, y: &[f64], f: &[f64]) -> f64 {
-        let scale: Vec<f64> = y.iter().map(|v| self.atol + self.rtol * v.abs()).collect();
+    fn initial_step(&self, y: &[f64], f: &[f64], weights: &[f64]) -> f64 {
+        let scale: Vec<f64> = y
+            .iter()
+            .zip(weights)
+            .map(|(v, w)| self.atol * w + self.rtol * v.abs())
+            .collect();
         let (d0, d1) = (rms_scaled(y, &scale), rms_scaled(f, &scale));
         let h = if d0 < 1e-5 || d1 < 1e-5 {
             1e-6
@@ -428,7 +439,7 @@ impl Bdf {
             let order = ws.order;
             for c in 0..n {
                 ws.y_predict[c] = (0..=order).map(|j| ws.d[j * n + c]).sum();
-                ws.scale[c] = self.atol + self.rtol * ws.y_predict[c].abs();
+                ws.scale[c] = self.atol * ws.atol_weights[c] + self.rtol * ws.y_predict[c].abs();
                 ws.psi[c] =
                     (1..=order).map(|j| gamma(j) * ws.d[j * n + c]).sum::<f64>() / alpha(order);
             }
@@ -521,7 +532,7 @@ impl Bdf {
     fn accept_or_shrink(&self, ws: &mut BdfWorkspace, iterations: usize) -> bool {
         let n = ws.n;
         for c in 0..n {
-            ws.scale[c] = self.atol + self.rtol * ws.y[c].abs();
+            ws.scale[c] = self.atol * ws.atol_weights[c] + self.rtol * ws.y[c].abs();
             ws.dy[c] = error_constant(ws.order) * ws.correction[c];
         }
         let error = rms_scaled(&ws.dy, &ws.scale);
@@ -646,6 +657,7 @@ impl Integrator for Bdf {
             f0: vec![0.0; n],
             dy: vec![0.0; n],
             scale: vec![0.0; n],
+            atol_weights: vec![1.0; n],
             g_old: Vec::new(),
             g_new: Vec::new(),
             g_scratch: Vec::new(),

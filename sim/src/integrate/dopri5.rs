@@ -36,7 +36,8 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 /// Adaptive Dormand-Prince 5(4). The error test per component is
-/// `|err_i| <= atol + rtol * max(|y_i|, |y_new_i|)` in the root-mean-square norm.
+/// `|err_i| <= atol w_i + rtol * max(|y_i|, |y_new_i|)` in the root-mean-square norm, w the
+/// system's [`OdeSystem::absolute_tolerance_weights`].
 /// Integrates forwards (`t1 >= t0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dopri5 {
@@ -82,6 +83,8 @@ pub struct Dopri5Workspace {
     y_new: Vec<f64>,
     h_next: Option<f64>,
     fac_old: f64,
+    /// The system's weights of atol per component.
+    atol_weights: Vec<f64>,
 }
 
 impl Dopri5Workspace {
@@ -97,10 +100,10 @@ impl Dopri5Workspace {
 }
 
 impl Dopri5 {
-    fn norm(&self, y0: &[f64], y1: &[f64], v: &[f64]) -> f64 {
+    fn norm(&self, weights: &[f64], y0: &[f64], y1: &[f64], v: &[f64]) -> f64 {
         let mut s = 0.0;
         for i in 0..v.len() {
-            let sk = self.atol + self.rtol * y0[i].abs().max(y1[i].abs());
+            let sk = self.atol * weights[i] + self.rtol * y0[i].abs().max(y1[i].abs());
             s += (v[i] / sk).powi(2);
         }
         (s / v.len().max(1) as f64).sqrt()
@@ -117,8 +120,8 @@ impl Dopri5 {
         span: f64,
     ) -> Result<f64, IntegrateError<S::Error>> {
         let n = y.len();
-        let d0 = self.norm(y, y, y);
-        let d1 = self.norm(y, y, &ws.k[0]);
+        let d0 = self.norm(&ws.atol_weights, y, y, y);
+        let d1 = self.norm(&ws.atol_weights, y, y, &ws.k[0]);
         let h0 = if d0 < 1e-10 || d1 < 1e-10 {
             1e-6
         } else {
@@ -136,7 +139,7 @@ impl Dopri5 {
         for i in 0..n {
             ws.y_new[i] = rest[0][i] - k0[0][i];
         }
-        let d2 = self.norm(y, y, &ws.y_new) / h0;
+        let d2 = self.norm(&ws.atol_weights, y, y, &ws.y_new) / h0;
         let dm = d1.max(d2);
         let h1 = if dm <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
@@ -197,7 +200,7 @@ impl Dopri5 {
             st[i] =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        Ok(self.norm(y, yn, st))
+        Ok(self.norm(&ws.atol_weights, y, yn, st))
     }
 }
 
@@ -211,6 +214,7 @@ impl Integrator for Dopri5 {
             y_new: vec![0.0; dim],
             h_next: None,
             fac_old: 1e-4,
+            atol_weights: vec![1.0; dim],
         }
     }
 
@@ -249,6 +253,8 @@ impl Integrator for Dopri5 {
         if t1 == t0 {
             return Ok(stats);
         }
+        ws.atol_weights.fill(1.0);
+        sys.absolute_tolerance_weights(&mut ws.atol_weights);
         const SAFE: f64 = 0.9;
         const BETA: f64 = 0.04;
         const EXPO1: f64 = 0.2 - BETA * 0.75;

@@ -41,6 +41,10 @@ pub trait OdeSystem {
     /// and an implicit integrator need not form them): e.g. dependent coordinates that each
     /// evaluation solves again from the independent ones. Default: none.
     fn inactive_components(&self, _mask: &mut [bool]) {}
+    /// Weights of the absolute tolerance per component (each starts at 1): the error test is
+    /// `|err_i| <= atol w_i + rtol |y_i|`, for components in different units (coordinates and
+    /// their rates). Default: all 1.
+    fn absolute_tolerance_weights(&self, _weights: &mut [f64]) {}
     /// Number of event functions (see [`OdeSystem::events`]); 0: none.
     fn event_count(&self) -> usize {
         0

@@ -90,6 +90,9 @@ impl OdeSystem for SteppedOde<'_> {
     fn inactive_components(&self, mask: &mut [bool]) {
         self.inner.inactive_components(mask)
     }
+    fn absolute_tolerance_weights(&self, weights: &mut [f64]) {
+        self.inner.absolute_tolerance_weights(weights)
+    }
     fn event_count(&self) -> usize {
         self.inner.event_count()
     }

@@ -7,6 +7,15 @@
 use super::{Vehicle, VehicleError, VehicleWorkspace};
 use crate::integrate::OdeSystem;
 
+/// The time over which a rate's absolute error is worth the coordinates' (s): a tenth of a
+/// second, the scale of the bogies' lateral motions (modes of 1 to 10 Hz). Measured on the
+/// study's runs at rtol 1e-6, atol 1e-8 against runs at rtol 1e-9, the largest wheel-force error
+/// over the peak force and the right-hand sides: with the rates' tolerance equal to the
+/// coordinates' (1 s) BW 1.0e-4 and 4750, BI 1.4e-4 and 4020, BA 1.4e-4 and 6444; with 0.1 s
+/// 2.1e-4 and 3764, 0.7e-4 and 3256, 3.1e-4 and 4698 (19 to 27 % fewer); with 0.01 s errors
+/// of up to 1.7e-3.
+pub const RATE_TOLERANCE_TIME: f64 = 0.1;
+
 pub struct VehicleOde<'a> {
     pub vehicle: &'a Vehicle,
     pub ws: &'a mut VehicleWorkspace,
@@ -28,6 +37,12 @@ impl OdeSystem for VehicleOde<'_> {
             mask[c] = true;
             mask[n + c] = true;
         }
+    }
+    /// The rates' absolute tolerance is the coordinates' over [`RATE_TOLERANCE_TIME`]: atol
+    /// (m, rad) for q, atol / 0.1 s (m/s, rad/s) for q'.
+    fn absolute_tolerance_weights(&self, weights: &mut [f64]) {
+        let n = self.vehicle.nq();
+        weights[n..].fill(1.0 / RATE_TOLERANCE_TIME);
     }
     /// The flange and groove gaps of every wheel: an implicit integrator ends a step at each
     /// contact's onset.
