@@ -88,6 +88,7 @@ struct Kernels {
     sensors: TokenStream,
     /// `constraint_count` and `constraints`, for models with loop closures.
     constraints: TokenStream,
+    forward_dynamics: TokenStream,
 }
 
 fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
@@ -171,6 +172,27 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) { #body }
         }
     };
+    let forward_dynamics = match &eq.forward_dynamics {
+        Some(qdd) => {
+            let pre = fill("qdd", qdd);
+            let pre = quote! { let qdd = &mut qdd[..NQ]; #pre };
+            function(
+                "forward_dynamics",
+                qdd.clone(),
+                vector_targets("qdd", nq),
+                pre,
+            )
+        }
+        // The dense route on arrays of the model's size, without allocating.
+        None => quote! {
+            let (mut m, mut bias) = ([0.0; NQ * NQ], [0.0; NQ]);
+            model_api::dense_forward_dynamics_in(self, x, &mut m, &mut bias, qdd);
+        },
+    };
+    if eq.forward_dynamics.is_none() {
+        let dense = dense_forward_stats(&stats, nq);
+        stats.push(dense);
+    }
     (
         Kernels {
             mass,
@@ -179,9 +201,40 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             forces,
             sensors,
             constraints,
+            forward_dynamics,
         },
         stats,
     )
+}
+
+/// The operations of the dense `forward_dynamics`: M with bias, the forces, forces - bias and
+/// the Cholesky factorisation and solve of `model_api::dense` (n sqrt, n^3 / 6 multiply-adds).
+fn dense_forward_stats(kernels: &[Stats], n: usize) -> Stats {
+    let mut s = Stats {
+        function: "forward_dynamics".into(),
+        ..Stats::default()
+    };
+    for k in kernels
+        .iter()
+        .filter(|k| k.function == "mass_matrix_and_bias" || k.function == "forces")
+    {
+        s.additions += k.additions;
+        s.multiplications += k.multiplications;
+        s.divisions += k.divisions;
+        s.negations += k.negations;
+        s.trig += k.trig;
+        s.sqrt += k.sqrt;
+        s.other += k.other;
+    }
+    let multiply_adds: usize = (0..n)
+        .map(|j| (j + 1..n).map(|c| n - c).sum::<usize>())
+        .sum();
+    let solve_multiply_adds = n * n.saturating_sub(1); // forward and back substitution
+    s.additions += n + multiply_adds + solve_multiply_adds + n;
+    s.multiplications += multiply_adds + solve_multiply_adds;
+    s.divisions += n * n.saturating_sub(1) / 2 + 2 * n;
+    s.sqrt += n;
+    s
 }
 
 /// The model's type with its `ModelInfo`, `GeneratedModel` constants and `Dynamics` methods.
@@ -208,6 +261,7 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
         forces,
         sensors: sensors_body,
         constraints,
+        forward_dynamics,
     } = k;
     quote! {
         #[allow(unused_imports)]
@@ -247,6 +301,7 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
             fn bias(&self, x: &Inputs, bias: &mut [f64]) { #bias }
             fn mass_matrix_and_bias(&self, x: &Inputs, m: &mut [f64], bias: &mut [f64]) { #mass_and_bias }
             fn forces(&self, x: &Inputs, q_forces: &mut [f64]) { #forces }
+            fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) { #forward_dynamics }
             fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_body }
             #constraints
         }

@@ -71,6 +71,7 @@ fn double_pendulum() -> Model {
         forces: vec![],
         constraints: vec![],
         build: true,
+        dynamics: DynamicsForm::Dense,
     }
 }
 
@@ -187,6 +188,7 @@ fn free_body() -> Model {
         forces: vec![],
         constraints: vec![],
         build: true,
+        dynamics: DynamicsForm::Dense,
     }
 }
 

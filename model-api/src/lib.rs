@@ -9,6 +9,8 @@
 //! Conventions: SI units; M q'' + bias = Q, with `forces` giving the Q of the model's force
 //! elements. Matrices are dense row-major `f64` slices.
 
+pub mod dense;
+
 /// What a model is made of: names, in the order the buffers use.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelInfo {
@@ -98,6 +100,13 @@ pub trait Dynamics {
     }
     /// Generalised forces of the force elements compiled into the model.
     fn forces(&self, x: &Inputs, q_forces: &mut [f64]);
+    /// q'' = M^-1 (forces - bias) of a model without loop closures (`qdd` of length nq). By
+    /// default the dense route, [`dense_forward_dynamics`]; a model generated with
+    /// `[model] dynamics = "recursive"` runs the articulated-body algorithm instead. A singular
+    /// M (a coordinate that moves no mass) gives non-finite entries, in either form.
+    fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) {
+        dense_forward_dynamics(self, x, qdd);
+    }
     fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]);
     /// Number of loop-closure constraint equations compiled into the model.
     fn constraint_count(&self) -> usize {
@@ -105,6 +114,36 @@ pub trait Dynamics {
     }
     /// Loop-closure constraints Phi(q, t) = 0 and their derivatives (see [`ConstraintEval`]).
     fn constraints(&self, _x: &Inputs, _out: &mut ConstraintEval) {}
+}
+
+/// [`dense_forward_dynamics_in`] with buffers of its own (allocated per call).
+pub fn dense_forward_dynamics<D: Dynamics + ?Sized>(model: &D, x: &Inputs, qdd: &mut [f64]) {
+    let n = model.info().nq();
+    let (mut m, mut bias) = (vec![0.0; n * n], vec![0.0; n]);
+    dense_forward_dynamics_in(model, x, &mut m, &mut bias, qdd);
+}
+
+/// q'' = M^-1 (forces - bias) by M and bias together, the forces and a Cholesky solve, in the
+/// caller's buffers (`m` n x n, `bias` and `qdd` of length n): what a model without its own
+/// [`Dynamics::forward_dynamics`] does (generated models pass arrays on the stack). M not
+/// positive definite fills `qdd` with NaN.
+pub fn dense_forward_dynamics_in<D: Dynamics + ?Sized>(
+    model: &D,
+    x: &Inputs,
+    m: &mut [f64],
+    bias: &mut [f64],
+    qdd: &mut [f64],
+) {
+    let n = bias.len();
+    model.mass_matrix_and_bias(x, m, bias);
+    model.forces(x, qdd);
+    for (a, b) in qdd.iter_mut().zip(bias.iter()) {
+        *a -= b;
+    }
+    match dense::cholesky(m, n) {
+        Ok(()) => dense::cholesky_solve(m, n, qdd),
+        Err(_) => qdd[..n].fill(f64::NAN),
+    }
 }
 
 /// Loop-closure constraints at a state: `Phi(q, t)`, `Phi_q` (m x nq row-major), `Phi_t`, and

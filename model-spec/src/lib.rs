@@ -10,6 +10,7 @@ pub mod expr;
 pub mod include;
 pub mod model;
 pub mod raw;
+pub mod test_models;
 pub mod validate;
 
 pub use diagnostic::{Diagnostic, Diagnostics};

@@ -316,6 +316,35 @@ pub struct Model {
     /// Whether `generated/build.rs` compiles the model into the `generated` crate
     /// (`[model] build = false` leaves it out; it can still be checked and generated).
     pub build: bool,
+    /// How the generated `forward_dynamics` solves for q'' (`[model] dynamics`).
+    pub dynamics: DynamicsForm,
+}
+
+/// The form of the generated forward dynamics q'' = M^-1 (forces - bias) (`[model] dynamics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DynamicsForm {
+    /// The dense mass matrix and bias, then a Cholesky solve: the fastest on bogie-sized models.
+    #[default]
+    Dense,
+    /// The articulated-body algorithm, O(N): for large trees (never for closed loops).
+    Recursive,
+}
+
+impl DynamicsForm {
+    pub const NAMES: [&str; 2] = ["dense", "recursive"];
+    pub fn parse(name: &str) -> Option<DynamicsForm> {
+        match name {
+            "dense" => Some(DynamicsForm::Dense),
+            "recursive" => Some(DynamicsForm::Recursive),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            DynamicsForm::Dense => "dense",
+            DynamicsForm::Recursive => "recursive",
+        }
+    }
 }
 
 impl Model {

@@ -46,6 +46,7 @@ pub struct ModelSection {
     pub name: Option<S<String>>,
     pub gravity: Option<Vec3>,
     pub build: Option<S<bool>>,
+    pub dynamics: Option<S<String>>,
 }
 
 /// A parameter value: `1.0`, `"l1 / 2"` or `{ value = ..., runtime = true }`.

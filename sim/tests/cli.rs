@@ -113,26 +113,7 @@ fn a_model_left_out_of_the_build_is_listed_apart_and_still_checks_and_generates(
 /// A dense spatial chain of `n` bodies on three rotations each (docs/performance.md, "Model
 /// size").
 fn dense_chain(n: usize) -> String {
-    let mut s = String::from("[model]\nbuild = false\n\n");
-    for i in 0..n {
-        let parent = if i == 0 {
-            "ground".to_string()
-        } else {
-            format!("b{}", i - 1)
-        };
-        let position = if i == 0 {
-            "[0, 0, 0]"
-        } else {
-            "[0.1, 0.05, -0.5]"
-        };
-        s += &format!(
-            "[[body]]\nname = \"b{i}\"\nparent = \"{parent}\"\nmass = 1.5\ncom = [0.02, 0.01, -0.25]\n\
-             inertia = {{ ixx = 0.05, iyy = 0.06, izz = 0.02, ixy = 0.003 }}\n\
-             joint = {{ position = {position}, motions = [{{ rotate = \"z\", coordinate = \"q{i}z\" }}, \
-             {{ rotate = \"y\", coordinate = \"q{i}y\" }}, {{ rotate = \"x\", coordinate = \"q{i}x\" }}] }}\n\n"
-        );
-    }
-    s
+    model_spec::test_models::dense_chain(n, model_spec::DynamicsForm::Dense)
 }
 
 /// The size warning of `tram generate --stats`: a dense 48-coordinate chain (21 675

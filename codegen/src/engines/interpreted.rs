@@ -18,6 +18,8 @@ pub struct InterpretedModel {
     sensor_len: usize,
     constraints: Evaluator,
     constraint_count: usize,
+    /// The articulated-body q'' of a `dynamics = "recursive"` model (`None`: dense route).
+    forward_dynamics: Option<Evaluator>,
     scratch: RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
@@ -52,6 +54,7 @@ impl InterpretedModel {
             sensor_len: sensors::SENSOR_HEADER + 6 * eq.nq,
             constraints: Evaluator::new(g, &eq.constraint_outputs()),
             constraint_count: eq.constraints.phi.len(),
+            forward_dynamics: eq.forward_dynamics.as_ref().map(|f| Evaluator::new(g, f)),
             scratch: RefCell::new((Vec::new(), Vec::new())),
         }
     }
@@ -84,6 +87,14 @@ impl Dynamics for InterpretedModel {
     }
     fn forces(&self, x: &Inputs, q_forces: &mut [f64]) {
         self.run(&self.forces, x, q_forces);
+    }
+    fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) {
+        match &self.forward_dynamics {
+            Some(e) => self.run(e, x, qdd),
+            None => {
+                model_api::dense_forward_dynamics(self, x, qdd);
+            }
+        }
     }
     fn sensors(&self, x: &Inputs, out: &mut [SensorKinematics]) {
         let mut flat = vec![0.0; self.sensor_len * out.len()];

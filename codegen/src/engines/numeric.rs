@@ -2,10 +2,12 @@
 //! interpreting the spec model at run time. The reference for tests and the baseline for
 //! benchmarks; the generated code must agree with it.
 use super::slot_arrays;
-use crate::formalism::{JointValues, Mechanism, constraints, dynamics, forces, sensors};
+use crate::formalism::{
+    JointValues, Mechanism, articulated, constraints, dynamics, forces, sensors,
+};
 use crate::info::model_info;
 use model_api::{ConstraintEval, Dynamics, Inputs, ModelInfo, SensorKinematics};
-use model_spec::Model;
+use model_spec::{DynamicsForm, Model};
 use std::sync::Mutex;
 
 pub struct NumericModel {
@@ -64,6 +66,17 @@ impl Dynamics for NumericModel {
     fn forces(&self, x: &Inputs, q_forces: &mut [f64]) {
         self.at(x, |mech, x| {
             q_forces.copy_from_slice(&forces::generalized_forces(&self.model, mech, x))
+        });
+    }
+    /// The spec's form: the articulated-body algorithm for `dynamics = "recursive"` (a tree),
+    /// else the dense route of the trait.
+    fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) {
+        if self.model.dynamics != DynamicsForm::Recursive || !self.model.constraints.is_empty() {
+            return model_api::dense_forward_dynamics(self, x, qdd);
+        }
+        self.at(x, |mech, x| {
+            let tau = forces::generalized_forces(&self.model, mech, x);
+            qdd.copy_from_slice(&articulated::forward_dynamics(mech, x, &tau))
         });
     }
     fn sensors(&self, x: &Inputs, out: &mut [SensorKinematics]) {

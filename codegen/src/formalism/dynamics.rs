@@ -153,10 +153,10 @@ fn project_wrench<S: Real>(
 
 /// Rigid-body inertia about a frame's origin: mass, first moment h = m c, inertia I_o.
 #[derive(Debug, Clone, Copy)]
-struct SpatialInertia<S> {
-    mass: S,
-    first_moment: Vec3<S>,
-    inertia: Mat3<S>,
+pub(super) struct SpatialInertia<S> {
+    pub(super) mass: S,
+    pub(super) first_moment: Vec3<S>,
+    pub(super) inertia: Mat3<S>,
 }
 
 impl<S: Real> SpatialInertia<S> {
@@ -168,7 +168,7 @@ impl<S: Real> SpatialInertia<S> {
         }
     }
     /// I_o = I_c - m [c]x^2 (parallel axes).
-    fn from_mass(m: S, c: Vec3<S>, i_com: Mat3<S>) -> Self {
+    pub(super) fn from_mass(m: S, c: Vec3<S>, i_com: Mat3<S>) -> Self {
         let cx = c.skew();
         SpatialInertia {
             mass: m,
@@ -217,7 +217,7 @@ impl<S: Real> SpatialInertia<S> {
 
 /// A symmetric matrix from its upper triangle: the lower entries, equal in exact arithmetic but
 /// written differently, are then not computed at all (a third of an inertia transform).
-fn upper_mirrored<S: Real>(m: Mat3<S>) -> Mat3<S> {
+pub(super) fn upper_mirrored<S: Real>(m: Mat3<S>) -> Mat3<S> {
     let u = m.0;
     Mat3([
         [u[0][0], u[0][1], u[0][2]],

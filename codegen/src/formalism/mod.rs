@@ -1,4 +1,5 @@
 //! The multibody formalism, generic over the scalar type (numeric `f64` or symbolic `Sym`).
+pub mod articulated;
 pub mod constraints;
 pub mod dynamics;
 pub mod energy;

@@ -63,6 +63,7 @@ pub fn validate(
     let forces = cx.forces(&flat.forces);
     let constraints = cx.constraints(&flat.constraints, &coordinates);
     cx.unused_bindings(&flat.bound_scopes);
+    let dynamics = cx.dynamics_form(flat.top, flat.model.as_ref(), &constraints);
     if !cx.sink.is_empty() {
         return None;
     }
@@ -80,6 +81,7 @@ pub fn validate(
             .as_ref()
             .and_then(|m| m.get_ref().build.as_ref())
             .is_none_or(|b| *b.get_ref()),
+        dynamics,
     })
 }
 
@@ -327,6 +329,42 @@ impl Ctx<'_> {
             None => default_name.to_string(),
         };
         (name, gravity)
+    }
+
+    /// `[model] dynamics`: a known form, and `recursive` only for a tree (the articulated-body
+    /// recursion has no closed loops).
+    fn dynamics_form(
+        &mut self,
+        top: FileId,
+        m: Option<&S<raw::ModelSection>>,
+        constraints: &[Constraint],
+    ) -> DynamicsForm {
+        let Some(d) = m.and_then(|m| m.get_ref().dynamics.as_ref()) else {
+            return DynamicsForm::default();
+        };
+        let Some(form) = DynamicsForm::parse(d.get_ref()) else {
+            let names = DynamicsForm::NAMES;
+            let help = hint(d.get_ref(), names).unwrap_or_else(|| {
+                format!(
+                    "the forms are: {}",
+                    names.map(|n| format!("\"{n}\"")).join(", ")
+                )
+            });
+            let message = format!("unknown dynamics form `{}`", d.get_ref());
+            self.sink.error_help(top, d.span(), message, help);
+            return DynamicsForm::default();
+        };
+        if form == DynamicsForm::Recursive && !constraints.is_empty() {
+            let help = "the articulated-body algorithm needs a tree: use \"dense\" (the \
+                        runtime solves the loops with the dense M)";
+            let message = format!(
+                "`dynamics = \"recursive\"` for a model with {} loop-closure constraint(s) (`{}`)",
+                constraints.len(),
+                constraints[0].name()
+            );
+            self.sink.error_help(top, d.span(), message, help);
+        }
+        form
     }
 
     /// Resolves a body reference (`"ground"`: `None`).
