@@ -1,7 +1,9 @@
 //! Generates the equations of every model in `model-spec/models/*.toml` (parts in
 //! subfolders are not models), except those with `[model] build = false`: they are validated
 //! (a broken model file fails the build either way) and listed in `LEFT_OUT`, not generated.
-//! `TRAM_MODELS=name,name` (or `all`) builds such models too. Output is deterministic; files
+//! `TRAM_MODELS=name,name` (or `all`) builds such models too, and an entry ending in `.toml` is
+//! a spec file from anywhere, compiled in as well (the measurements of docs/performance.md
+//! compile made-up chains that way). Output is deterministic; files
 //! are rewritten only when their content changes, so an unrelated edit does not recompile the
 //! kernels.
 use std::fs;
@@ -24,25 +26,50 @@ fn main() {
         .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
+    // spec files named in TRAM_MODELS: compiled in whatever their `build` flag says
+    let extra: Vec<PathBuf> = requested
+        .iter()
+        .filter(|r| r.ends_with(".toml"))
+        .map(PathBuf::from)
+        .collect();
+    for file in &extra {
+        println!("cargo:rerun-if-changed={}", file.display());
+    }
+    let requested: Vec<&str> = requested
+        .into_iter()
+        .filter(|r| !r.ends_with(".toml"))
+        .collect();
     let mut registry = Vec::new();
     let mut left_out = Vec::new();
     let mut names = Vec::new();
     fs::create_dir_all(out_dir.join("models")).expect("create OUT_DIR/models");
-    for file in &files {
+    for file in files.iter().chain(&extra) {
         let model = model_spec::load(file).unwrap_or_else(|d| fail(&d.to_string()));
         for w in model.warnings() {
             println!("cargo:warning={}: {w}", file.display());
         }
+        if names.contains(&model.name) {
+            fail(&format!(
+                "{}: model `{}` is already compiled in from another file: rename it ([model] name)",
+                file.display(),
+                model.name
+            ));
+        }
         names.push(model.name.clone());
         let spec = file.canonicalize().unwrap_or(file.clone());
-        if !model.build && !requested.iter().any(|r| *r == "all" || *r == model.name) {
+        let named = extra.contains(file) || requested.iter().any(|r| *r == "all" || *r == model.name);
+        if !model.build && !named {
             left_out.push((model.name.clone(), spec.display().to_string()));
             continue;
         }
-        let source = format!(
-            "model-spec/models/{}",
-            file.file_name().unwrap().to_string_lossy()
-        );
+        let source = if extra.contains(file) {
+            file.display().to_string()
+        } else {
+            format!(
+                "model-spec/models/{}",
+                file.file_name().unwrap().to_string_lossy()
+            )
+        };
         let generated = codegen::generate(&model, &source);
         if let Some(w) = codegen::size_warning(&model.name, &generated.stats) {
             println!("cargo:warning={}: {w}", file.display());

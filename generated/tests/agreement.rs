@@ -65,6 +65,8 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
     model.bias(x, &mut b);
     model.mass_matrix_and_bias(x, &mut m2, &mut b2);
     model.forces(x, &mut f);
+    let mut qdd = vec![0.0; nq];
+    model.forward_dynamics(x, &mut qdd);
     let mut s = vec![SensorKinematics::new(nq); info.sensors.len()];
     model.sensors(x, &mut s);
     let sensors = s.iter().flat_map(|k| {
@@ -94,6 +96,7 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
         ("M (with bias)", m2),
         ("bias (with M)", b2),
         ("forces", f),
+        ("forward_dynamics", qdd),
         ("sensors", sensors.collect()),
         ("constraints", constraints),
     ]
@@ -202,6 +205,35 @@ fn generated_numeric_and_interpreted_agree_on_every_model() {
                     assert_close(a, b, 1e-10, &format!("{name}: {engine} {what}"));
                 }
             }
+        }
+    }
+}
+
+/// The generated `forward_dynamics`, in the form its spec chose, against the numeric engine in
+/// the other form (the dense Cholesky route against the articulated-body algorithm), on every
+/// compiled-in tree model.
+#[test]
+fn generated_forward_dynamics_matches_the_other_form() {
+    use model_spec::DynamicsForm;
+    for name in generated::names() {
+        let (generated, _, _) = engines(name);
+        let mut spec = model_spec::load(generated::spec_path(name).unwrap().as_ref()).unwrap();
+        if !spec.constraints.is_empty() {
+            continue;
+        }
+        spec.dynamics = match spec.dynamics {
+            DynamicsForm::Dense => DynamicsForm::Recursive,
+            DynamicsForm::Recursive => DynamicsForm::Dense,
+        };
+        let other = NumericModel::new(spec);
+        let mut rng = Rng(5);
+        for _ in 0..20 {
+            let s = State::random(generated.as_ref(), &mut rng);
+            let nq = s.q.len();
+            let (mut a, mut b) = (vec![f64::NAN; nq], vec![f64::NAN; nq]);
+            generated.forward_dynamics(&s.inputs(), &mut a);
+            other.forward_dynamics(&s.inputs(), &mut b);
+            assert_close(&a, &b, 1e-10, &format!("{name}: forward_dynamics"));
         }
     }
 }
@@ -456,6 +488,8 @@ fn every_entry_of_the_outputs_is_written() {
             model.bias(&x, &mut b);
             model.mass_matrix_and_bias(&x, &mut m2, &mut b2);
             model.forces(&x, &mut f);
+            let mut qdd = vec![fill; nq];
+            model.forward_dynamics(&x, &mut qdd);
             let mut sensors = vec![SensorKinematics::new(nq); model.info().sensors.len()];
             for k in &mut sensors {
                 k.jacobian.fill(fill);
@@ -471,7 +505,7 @@ fn every_entry_of_the_outputs_is_written() {
                 .iter()
                 .flat_map(|k| k.jacobian.iter().chain(&k.acceleration_bias).copied())
                 .collect();
-            [m, b, m2, b2, f, sensors, c.phi, c.phi_q, c.phi_t, c.gamma]
+            [m, b, m2, b2, f, qdd, sensors, c.phi, c.phi_q, c.phi_t, c.gamma]
         };
         let (from_nan, from_zero) = (run(f64::NAN), run(0.0));
         for (k, (a, b)) in from_nan.iter().zip(&from_zero).enumerate() {

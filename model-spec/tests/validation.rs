@@ -556,3 +556,35 @@ fn build_flag_must_be_a_boolean() {
     assert_eq!((e[0].line, e[0].column), (2, 9), "{}", e[0]);
     assert!(e[0].message.contains("bool"), "{}", e[0]);
 }
+
+#[test]
+fn dynamics_form_defaults_to_dense_and_can_be_recursive() {
+    use model_spec::DynamicsForm;
+    let m = parse(BODY, "test.toml", Path::new(".")).unwrap();
+    assert_eq!(m.dynamics, DynamicsForm::Dense);
+    for (name, form) in [("dense", DynamicsForm::Dense), ("recursive", DynamicsForm::Recursive)] {
+        let text = format!("[model]\ndynamics = \"{name}\"\n\n{BODY}");
+        assert_eq!(parse(&text, "test.toml", Path::new(".")).unwrap().dynamics, form);
+    }
+}
+
+#[test]
+fn unknown_dynamics_form() {
+    let text = format!("[model]\ndynamics = \"recursiv\"\n\n{BODY}");
+    only(&text, 2, 12, "unknown dynamics form `recursiv`", "did you mean `recursive`?");
+    let text = format!("[model]\ndynamics = \"sparse\"\n\n{BODY}");
+    only(&text, 2, 12, "unknown dynamics form `sparse`", "\"dense\", \"recursive\"");
+}
+
+#[test]
+fn recursive_dynamics_needs_a_tree() {
+    let rod = "\n[[constraint]]\nname = \"tie\"\ntype = \"rod\"\na = { body = \"ground\" }\nb = { body = \"c\" }\nlength = 1\n";
+    let text = format!("[model]\ndynamics = \"recursive\"\n\n{}", two_bodies(rod));
+    only(
+        &text,
+        2,
+        12,
+        "`dynamics = \"recursive\"` for a model with 1 loop-closure constraint(s) (`tie`)",
+        "needs a tree",
+    );
+}

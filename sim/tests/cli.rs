@@ -285,6 +285,8 @@ fn eval_bench_times_every_engine_in_one_run() {
     let v = eval_json(&["eval", "spatial_chain", "--bench", "200"]);
     for key in ["generated_ns", "numeric_ns", "interpreted_ns"] {
         assert!(v["bench"][key].as_f64().unwrap() > 0.0, "{key}");
+        let key = key.replace("_ns", "_forward_dynamics_ns");
+        assert!(v["bench"][&key].as_f64().unwrap() > 0.0, "{key}");
     }
 }
 

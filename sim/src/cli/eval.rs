@@ -445,32 +445,52 @@ fn max_residual(model: &dyn Dynamics, state: &State, q: &[f64]) -> f64 {
     c.phi.iter().fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
-/// Nanoseconds per evaluation of M and bias together, for each engine available, in one run.
+/// Nanoseconds per evaluation of M and bias together, for each engine available, in one run;
+/// for a tree model also per `forward_dynamics` (q'', in the form of the spec's `[model]
+/// dynamics`: `<engine>_forward_dynamics_ns`).
 fn bench(arg: &ModelArg, state: &State, n: usize) -> Result<Value, CliError> {
     let mut out = Map::new();
     for (key, engine) in [
-        ("generated_ns", Engine::Generated),
-        ("numeric_ns", Engine::Numeric),
-        ("interpreted_ns", Engine::Interpreted),
+        ("generated", Engine::Generated),
+        ("numeric", Engine::Numeric),
+        ("interpreted", Engine::Interpreted),
     ] {
-        let value = match make_engine(arg, engine) {
-            Ok(model) => json!(time_mass_and_bias(model.as_ref(), state, n)),
-            Err(_) => Value::Null,
-        };
-        out.insert(key.into(), value);
+        let model = make_engine(arg, engine).ok();
+        let timed = |f: &dyn Fn(&dyn Dynamics) -> f64| model.as_deref().map_or(Value::Null, |m| json!(f(m)));
+        out.insert(format!("{key}_ns"), timed(&|m| time_mass_and_bias(m, state, n)));
+        if model.as_ref().is_some_and(|m| m.constraint_count() == 0) {
+            let value = timed(&|m| time_forward_dynamics(m, state, n));
+            out.insert(format!("{key}_forward_dynamics_ns"), value);
+        }
     }
     Ok(Value::Object(out))
+}
+
+/// Mean nanoseconds per call of `f` over n calls, after one warm-up call.
+fn time_per_call(n: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let start = Instant::now();
+    for _ in 0..n {
+        f();
+    }
+    start.elapsed().as_nanos() as f64 / n as f64
 }
 
 fn time_mass_and_bias(model: &dyn Dynamics, state: &State, n: usize) -> f64 {
     let nq = model.info().nq();
     let x = state.inputs();
     let (mut m, mut b) = (vec![0.0; nq * nq], vec![0.0; nq]);
-    model.mass_matrix_and_bias(&x, &mut m, &mut b); // warm-up
-    let start = Instant::now();
-    for _ in 0..n {
+    time_per_call(n, || {
         model.mass_matrix_and_bias(std::hint::black_box(&x), &mut m, &mut b);
         std::hint::black_box(&m);
-    }
-    start.elapsed().as_nanos() as f64 / n as f64
+    })
+}
+
+fn time_forward_dynamics(model: &dyn Dynamics, state: &State, n: usize) -> f64 {
+    let x = state.inputs();
+    let mut qdd = vec![0.0; model.info().nq()];
+    time_per_call(n, || {
+        model.forward_dynamics(std::hint::black_box(&x), &mut qdd);
+        std::hint::black_box(&qdd);
+    })
 }
