@@ -14,12 +14,14 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=$(mkdir -p "${1:-/tmp/forward-dynamics-chains}" && cd "${1:-/tmp/forward-dynamics-chains}" && pwd)
 target=${CARGO_TARGET_DIR:-$root/target}
-bodies=${BODIES:-4 8 16 32}
-twins=${TWINS:-double_pendulum free_body spatial_chain bogie_tree bw tram3}
+bodies=${BODIES-4 8 16 32}
+twins=${TWINS-double_pendulum free_body spatial_chain bogie_tree bw tram3}
 cd "$root"
 cargo build --release -p sim --bin tram
 cargo build --release -p model-spec --example dense_chain
-api=$(ls -t "$target"/release/deps/libmodel_api-*.rlib | head -1)
+# the release-profile model-api (release/deps also holds the unoptimised build-script copy)
+cargo build --release -p model-api
+api=$target/release/libmodel_api.rlib
 models=()
 : > "$out/compile.txt"
 for n in $bodies; do

@@ -7,6 +7,9 @@ use model_api::{Dynamics, Inputs, dense};
 use model_spec::{DynamicsForm, Model, test_models::dense_chain};
 use std::path::Path;
 
+mod common;
+use common::Rng;
+
 /// The agreement asked of the two routes, relative to the largest |q''|. Both are exact up to
 /// rounding, which the solve multiplies by cond(M) (at these states: below 3e-13 on the library
 /// models, about 1e-12 on the 24-coordinate chain).
@@ -44,26 +47,11 @@ fn models() -> Vec<Model> {
     out
 }
 
-/// Deterministic pseudo-random numbers in [-1, 1) (a 64-bit LCG: no dependency, same every run).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-    fn vec(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| scale * self.next()).collect()
-    }
-}
 
 /// A random state by slot: q in [-1, 1) rad or m, q' in [-3, 3), driven q'' in [-1, 1), free
 /// q'' zero. |q| < 1 keeps the middle rotation of a z-y-x joint away from pi / 2, where the
 /// outer two align and cond(M) (so the dense route's error) grows without bound.
-fn random_slots(mech: &Mechanism<f64>, rng: &mut Lcg) -> [Vec<f64>; 3] {
+fn random_slots(mech: &Mechanism<f64>, rng: &mut Rng) -> [Vec<f64>; 3] {
     let n = mech.nq + mech.nd;
     let q = rng.vec(n, 1.0);
     let qd = rng.vec(n, 3.0);
@@ -122,7 +110,7 @@ fn relative_error(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn articulated_body_matches_the_dense_solve_in_f64() {
-    let mut rng = Lcg(7);
+    let mut rng = Rng(7);
     for model in models() {
         let params = model.parameter_values(None);
         let runtime: Vec<usize> = (0..params.len())
@@ -158,7 +146,7 @@ fn articulated_body_matches_the_dense_solve_in_f64() {
 /// A state of the model's `Inputs` as [`random_slots`] (driven: value, rate, acceleration).
 fn random_inputs(
     info: &model_api::ModelInfo,
-    rng: &mut Lcg,
+    rng: &mut Rng,
 ) -> (Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
     let n = info.nq();
     let driven = info
@@ -173,7 +161,7 @@ fn random_inputs(
 /// "recursive"` against the same engine's dense route.
 #[test]
 fn recursive_engines_match_their_dense_route() {
-    let mut rng = Lcg(11);
+    let mut rng = Rng(11);
     for dense_model in models() {
         let mut recursive_model = dense_model.clone();
         recursive_model.dynamics = DynamicsForm::Recursive;
@@ -253,7 +241,7 @@ fn free_body_obeys_newton_and_euler() {
         .mass
         .expect("a body")
         .inertia;
-    let mut rng = Lcg(3);
+    let mut rng = Rng(3);
     for _ in 0..5 {
         let [q, qd, _] = random_slots(&mech, &mut rng);
         let zero = vec![0.0; 6];

@@ -44,16 +44,8 @@ b = { body = "free", position = [0.0, 0.2, 0.0], rotation = [{ axis = "z", angle
 components = ["x", "y", "z", "rx", "ry", "rz"]
 "#;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
+mod common;
+use common::Rng;
 
 fn eval(model: &dyn Dynamics, q: &[f64], qd: &[f64], driven: [f64; 3]) -> ConstraintEval {
     let mut out = ConstraintEval::new(model.constraint_count(), q.len());
