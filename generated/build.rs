@@ -57,7 +57,8 @@ fn main() {
         }
         names.push(model.name.clone());
         let spec = file.canonicalize().unwrap_or(file.clone());
-        let named = extra.contains(file) || requested.iter().any(|r| *r == "all" || *r == model.name);
+        let named =
+            extra.contains(file) || requested.iter().any(|r| *r == "all" || *r == model.name);
         if !model.build && !named {
             left_out.push((model.name.clone(), spec.display().to_string()));
             continue;

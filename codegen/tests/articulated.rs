@@ -47,7 +47,6 @@ fn models() -> Vec<Model> {
     out
 }
 
-
 /// A random state by slot: q in [-1, 1) rad or m, q' in [-3, 3), driven q'' in [-1, 1), free
 /// q'' zero. |q| < 1 keeps the middle rotation of a z-y-x joint away from pi / 2, where the
 /// outer two align and cond(M) (so the dense route's error) grows without bound.
@@ -157,15 +156,19 @@ fn random_inputs(
     (rng.vec(n, 1.0), rng.vec(n, 3.0), driven)
 }
 
+/// An engine's name, then the engine in the recursive form and in the dense one.
+type EnginePair = (&'static str, Box<dyn Dynamics>, Box<dyn Dynamics>);
+
 /// Through the trait: the numeric engine and the graph interpreter with `dynamics =
 /// "recursive"` against the same engine's dense route.
 #[test]
 fn recursive_engines_match_their_dense_route() {
     let mut rng = Rng(11);
-    for dense_model in models() {
+    for mut dense_model in models() {
+        dense_model.dynamics = DynamicsForm::Dense;
         let mut recursive_model = dense_model.clone();
         recursive_model.dynamics = DynamicsForm::Recursive;
-        let pairs: [(&str, Box<dyn Dynamics>, Box<dyn Dynamics>); 2] = [
+        let pairs: [EnginePair; 2] = [
             (
                 "numeric",
                 Box::new(NumericModel::new(recursive_model.clone())),

@@ -505,7 +505,9 @@ fn every_entry_of_the_outputs_is_written() {
                 .iter()
                 .flat_map(|k| k.jacobian.iter().chain(&k.acceleration_bias).copied())
                 .collect();
-            [m, b, m2, b2, f, qdd, sensors, c.phi, c.phi_q, c.phi_t, c.gamma]
+            [
+                m, b, m2, b2, f, qdd, sensors, c.phi, c.phi_q, c.phi_t, c.gamma,
+            ]
         };
         let (from_nan, from_zero) = (run(f64::NAN), run(0.0));
         for (k, (a, b)) in from_nan.iter().zip(&from_zero).enumerate() {

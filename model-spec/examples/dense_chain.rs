@@ -5,7 +5,10 @@ use model_spec::{DynamicsForm, test_models::dense_chain};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let bodies = args.first().and_then(|a| a.parse::<usize>().ok()).filter(|&n| n > 0);
+    let bodies = args
+        .first()
+        .and_then(|a| a.parse::<usize>().ok())
+        .filter(|&n| n > 0);
     let form = match args.get(1).map(String::as_str) {
         None => Some(DynamicsForm::Dense),
         Some(name) => DynamicsForm::parse(name),

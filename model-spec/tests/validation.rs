@@ -562,18 +562,36 @@ fn dynamics_form_defaults_to_dense_and_can_be_recursive() {
     use model_spec::DynamicsForm;
     let m = parse(BODY, "test.toml", Path::new(".")).unwrap();
     assert_eq!(m.dynamics, DynamicsForm::Dense);
-    for (name, form) in [("dense", DynamicsForm::Dense), ("recursive", DynamicsForm::Recursive)] {
+    for (name, form) in [
+        ("dense", DynamicsForm::Dense),
+        ("recursive", DynamicsForm::Recursive),
+    ] {
         let text = format!("[model]\ndynamics = \"{name}\"\n\n{BODY}");
-        assert_eq!(parse(&text, "test.toml", Path::new(".")).unwrap().dynamics, form);
+        assert_eq!(
+            parse(&text, "test.toml", Path::new(".")).unwrap().dynamics,
+            form
+        );
     }
 }
 
 #[test]
 fn unknown_dynamics_form() {
     let text = format!("[model]\ndynamics = \"recursiv\"\n\n{BODY}");
-    only(&text, 2, 12, "unknown dynamics form `recursiv`", "did you mean `recursive`?");
+    only(
+        &text,
+        2,
+        12,
+        "unknown dynamics form `recursiv`",
+        "did you mean `recursive`?",
+    );
     let text = format!("[model]\ndynamics = \"sparse\"\n\n{BODY}");
-    only(&text, 2, 12, "unknown dynamics form `sparse`", "\"dense\", \"recursive\"");
+    only(
+        &text,
+        2,
+        12,
+        "unknown dynamics form `sparse`",
+        "\"dense\", \"recursive\"",
+    );
 }
 
 #[test]

@@ -310,6 +310,20 @@ fn generate_writes_the_code_and_reports_operation_counts() {
         .find(|l| l.starts_with("mass_matrix "))
         .expect("stats row");
     assert!(row.contains("mul"), "{row}");
+    // free_body is generated with `dynamics = "recursive"`: its articulated-body algorithm
+    // has 188 operations (the dense route's would count 310)
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("forward_dynamics "))
+        .expect("forward_dynamics row");
+    // `forward_dynamics  LINES lines ADD add MUL mul ...`: the counts after the lines
+    let ops: usize = row
+        .split_whitespace()
+        .skip(3)
+        .step_by(2)
+        .map(|w| w.parse::<usize>().expect("a count"))
+        .sum();
+    assert_eq!(ops, 188, "{row}");
 }
 
 #[test]

@@ -129,7 +129,7 @@ impl<S: Real> Articulated<S> {
     /// X^T I X for the frame placed at (r, p) in its parent: rotated to the parent's axes, then
     /// shifted to its origin, [[a - k - k^T - [p]x c [p]x, b + [p]x c], [.., c]] with
     /// k = b [p]x (only the upper triangles of the symmetric blocks are computed).
-    fn to_parent(&self, r: &Mat3<S>, p: Vec3<S>) -> Self {
+    fn seen_from_parent(&self, r: &Mat3<S>, p: Vec3<S>) -> Self {
         let rotate = |m: &Mat3<S>| r.mul(m).mul(&r.transpose());
         let (a, b, c) = (rotate(&self.a), rotate(&self.b), rotate(&self.c));
         let px = p.skew();
@@ -169,7 +169,11 @@ struct FreeJoint<S> {
 /// non-finite q'' (D = 0), as the dense M is then singular.
 pub fn forward_dynamics<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, tau: &[S]) -> Vec<S> {
     let place: Vec<(Mat3<S>, Vec3<S>)> = mech.frames.iter().map(|f| placement(f, x.q)).collect();
-    let (bias_acc, mut inertia, mut bias_force) = velocity_pass(mech, x, &place);
+    let FirstPass {
+        bias_acc,
+        mut inertia,
+        mut bias_force,
+    } = velocity_pass(mech, x, &place);
     let mut free: Vec<Option<FreeJoint<S>>> = vec![None; mech.frames.len()];
     for k in (0..mech.frames.len()).rev() {
         let frame = &mech.frames[k];
@@ -194,21 +198,29 @@ pub fn forward_dynamics<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, tau: &[
         };
         if let Some(p) = frame.parent {
             let (r, pos) = &place[k];
-            inertia[p] = inertia[p].add(&ia.to_parent(r, *pos));
+            inertia[p] = inertia[p].add(&ia.seen_from_parent(r, *pos));
             bias_force[p] = bias_force[p].add(pa.force_to_parent(r, *pos));
         }
     }
     acceleration_pass(mech, &place, &bias_acc, &free)
 }
 
-/// The first pass, from the ground: per frame, the bias acceleration c (velocity products and
-/// prescribed accelerations), the rigid inertia of its body and its velocity-product force
-/// v x* I v (both zero for a massless frame).
+/// What the first pass gives per frame (the last two start the backward pass).
+struct FirstPass<S> {
+    /// c: velocity products and prescribed accelerations.
+    bias_acc: Vec<Spatial<S>>,
+    /// The rigid inertia of the frame's body (zero for a massless frame).
+    inertia: Vec<Articulated<S>>,
+    /// Its velocity-product force v x* I v (zero for a massless frame).
+    bias_force: Vec<Spatial<S>>,
+}
+
+/// The first pass, from the ground: velocities, and from them [`FirstPass`].
 fn velocity_pass<S: Real>(
     mech: &Mechanism<S>,
     x: JointValues<S>,
     place: &[(Mat3<S>, Vec3<S>)],
-) -> (Vec<Spatial<S>>, Vec<Articulated<S>>, Vec<Spatial<S>>) {
+) -> FirstPass<S> {
     let n = mech.frames.len();
     let (mut vel, mut bias_acc) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut inertia, mut bias_force) = (Vec::with_capacity(n), Vec::with_capacity(n));
@@ -235,7 +247,11 @@ fn velocity_pass<S: Real>(
         vel.push(v);
         bias_acc.push(c);
     }
-    (bias_acc, inertia, bias_force)
+    FirstPass {
+        bias_acc,
+        inertia,
+        bias_force,
+    }
 }
 
 /// The last pass, from the ground (whose spatial acceleration is -gravity): q'' of each free

@@ -456,8 +456,13 @@ fn bench(arg: &ModelArg, state: &State, n: usize) -> Result<Value, CliError> {
         ("interpreted", Engine::Interpreted),
     ] {
         let model = make_engine(arg, engine).ok();
-        let timed = |f: &dyn Fn(&dyn Dynamics) -> f64| model.as_deref().map_or(Value::Null, |m| json!(f(m)));
-        out.insert(format!("{key}_ns"), timed(&|m| time_mass_and_bias(m, state, n)));
+        let timed = |f: &dyn Fn(&dyn Dynamics) -> f64| {
+            model.as_deref().map_or(Value::Null, |m| json!(f(m)))
+        };
+        out.insert(
+            format!("{key}_ns"),
+            timed(&|m| time_mass_and_bias(m, state, n)),
+        );
         if model.as_ref().is_some_and(|m| m.constraint_count() == 0) {
             let value = timed(&|m| time_forward_dynamics(m, state, n));
             out.insert(format!("{key}_forward_dynamics_ns"), value);
