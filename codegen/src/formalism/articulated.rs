@@ -177,25 +177,15 @@ pub fn forward_dynamics<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, tau: &[
     let mut free: Vec<Option<FreeJoint<S>>> = vec![None; mech.frames.len()];
     for k in (0..mech.frames.len()).rev() {
         let frame = &mech.frames[k];
-        let (ia, pa) = (inertia[k], bias_force[k]);
-        let (ia, pa) = match joint_axis(frame.motion) {
-            Some((slot, axis)) if slot < mech.nq => {
-                let u_vec = ia.mul(axis);
-                let d_inv = S::one() / axis.dot(u_vec);
-                let u = tau[slot] - axis.dot(pa);
-                let u_over_d = u_vec.scale(d_inv);
-                free[k] = Some(FreeJoint {
-                    slot,
-                    axis,
-                    u_vec,
-                    d_inv,
-                    u,
-                });
-                let ia = ia.minus_outer(u_vec, u_over_d);
-                (ia, pa.add(ia.mul(bias_acc[k])).add(u_over_d.scale(u)))
-            }
-            _ => (ia, pa.add(ia.mul(bias_acc[k]))),
-        };
+        let (ia, pa, joint) = articulate(
+            mech.nq,
+            frame.motion,
+            inertia[k],
+            bias_force[k],
+            bias_acc[k],
+            tau,
+        );
+        free[k] = joint;
         if let Some(p) = frame.parent {
             let (r, pos) = &place[k];
             inertia[p] = inertia[p].add(&ia.seen_from_parent(r, *pos));
@@ -203,6 +193,37 @@ pub fn forward_dynamics<S: Real>(mech: &Mechanism<S>, x: JointValues<S>, tau: &[
         }
     }
     acceleration_pass(mech, &place, &bias_acc, &free)
+}
+
+/// One frame of the backward pass (RBDA Table 7.1): from its articulated inertia I^A, bias
+/// force p^A and bias acceleration c, what it passes to its parent (I^a, p^a, in its own
+/// coordinates) and, for a free joint, what the last pass needs. A driven or fixed joint passes
+/// I^A whole.
+fn articulate<S: Real>(
+    nq: usize,
+    motion: FrameMotion,
+    ia: Articulated<S>,
+    pa: Spatial<S>,
+    c: Spatial<S>,
+    tau: &[S],
+) -> (Articulated<S>, Spatial<S>, Option<FreeJoint<S>>) {
+    let Some((slot, axis)) = joint_axis(motion).filter(|(slot, _)| *slot < nq) else {
+        return (ia, pa.add(ia.mul(c)), None);
+    };
+    let u_vec = ia.mul(axis);
+    let d_inv = S::one() / axis.dot(u_vec);
+    let u = tau[slot] - axis.dot(pa);
+    let u_over_d = u_vec.scale(d_inv);
+    let passed = ia.minus_outer(u_vec, u_over_d);
+    let force = pa.add(passed.mul(c)).add(u_over_d.scale(u));
+    let joint = FreeJoint {
+        slot,
+        axis,
+        u_vec,
+        d_inv,
+        u,
+    };
+    (passed, force, Some(joint))
 }
 
 /// What the first pass gives per frame (the last two start the backward pass).
