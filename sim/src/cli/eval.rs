@@ -38,7 +38,8 @@ pub struct EvalArgs {
     /// Default: generated for a compiled-in model, numeric for a spec file.
     #[arg(long, value_enum)]
     pub engine: Option<Engine>,
-    /// Time M and bias together over N evaluations (N >= 1) with every available engine.
+    /// Time M and bias together over N evaluations (N >= 1) with every available engine, and
+    /// for a tree model `forward_dynamics` too (in the form of the spec's `[model] dynamics`).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub bench: Option<u64>,
     /// Assemble the state (solve the dependent coordinates and rates from the independent ones)
