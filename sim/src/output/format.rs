@@ -61,64 +61,81 @@ pub fn write_general(out: &mut Vec<u8>, x: f64) {
         *d = b'0' + (v % 10) as u8;
         v /= 10;
     }
+    // Built on the stack and appended once: a run writes about a million numbers.
+    let mut text = Text::default();
     if x < 0.0 {
-        out.push(b'-');
+        text.push(b'-');
     }
     if (-4..7).contains(&e) {
-        let start = out.len();
+        // The decimal form without trailing zeros after the point (nor a bare point).
+        let significant = 7 - digits.iter().rev().take_while(|&&d| d == b'0').count();
         if e >= 0 {
             let whole = (e + 1) as usize;
-            out.extend_from_slice(&digits[..whole]);
-            out.push(b'.');
-            out.extend_from_slice(&digits[whole..]);
+            text.extend(&digits[..whole]);
+            if significant > whole {
+                text.push(b'.');
+                text.extend(&digits[whole..significant]);
+            }
         } else {
-            out.extend_from_slice(b"0.");
-            out.extend(std::iter::repeat_n(b'0', (-e - 1) as usize));
-            out.extend_from_slice(&digits);
+            text.extend(b"0.");
+            text.extend(&[b'0'; 4][..(-e - 1) as usize]);
+            text.extend(&digits[..significant]);
         }
-        while out.last() == Some(&b'0') {
-            out.pop();
-        }
-        if out.last() == Some(&b'.') {
-            out.pop();
-        }
-        debug_assert!(out.len() > start);
     } else {
-        out.push(digits[0]);
-        out.push(b'.');
-        out.extend_from_slice(&digits[1..]);
-        out.push(b'e');
-        write_exponent(out, e);
+        text.push(digits[0]);
+        text.push(b'.');
+        text.extend(&digits[1..]);
+        text.push(b'e');
+        text.exponent(e);
     }
+    out.extend_from_slice(text.as_slice());
 }
 
-/// A decimal exponent as `{}` prints it (`-5`, `12`, `-308`), without formatting machinery.
-fn write_exponent(out: &mut Vec<u8>, e: i32) {
-    if e < 0 {
-        out.push(b'-');
+/// A number's text, at most 15 bytes (`-1.234567e-308`).
+#[derive(Default)]
+struct Text {
+    bytes: [u8; 16],
+    len: usize,
+}
+
+impl Text {
+    fn push(&mut self, b: u8) {
+        self.bytes[self.len] = b;
+        self.len += 1;
     }
-    let magnitude = e.unsigned_abs();
-    let digits = [magnitude / 100, magnitude / 10 % 10, magnitude % 10];
-    let first = if magnitude >= 100 {
-        0
-    } else if magnitude >= 10 {
-        1
-    } else {
-        2
-    };
-    out.extend(digits[first..].iter().map(|&d| b'0' + d as u8));
+    fn extend(&mut self, bytes: &[u8]) {
+        self.bytes[self.len..self.len + bytes.len()].copy_from_slice(bytes);
+        self.len += bytes.len();
+    }
+    /// A decimal exponent as `{}` prints it (`-5`, `12`, `-308`).
+    fn exponent(&mut self, e: i32) {
+        if e < 0 {
+            self.push(b'-');
+        }
+        let magnitude = e.unsigned_abs();
+        let digits = [magnitude / 100, magnitude / 10 % 10, magnitude % 10].map(|d| b'0' + d as u8);
+        let first = match magnitude {
+            100.. => 0,
+            10..=99 => 1,
+            _ => 2,
+        };
+        self.extend(&digits[first..]);
+    }
+    fn as_slice(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{general, write_exponent};
+    use super::{Text, general};
 
     #[test]
     fn exponents_print_as_std_prints_them() {
         for e in -330..=330 {
-            let mut out = Vec::new();
-            write_exponent(&mut out, e);
-            assert_eq!(String::from_utf8(out).unwrap(), e.to_string());
+            let mut text = Text::default();
+            text.exponent(e);
+            assert_eq!(std::str::from_utf8(text.as_slice()).unwrap(), e.to_string());
         }
     }
 

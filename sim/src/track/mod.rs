@@ -582,10 +582,9 @@ impl Track {
         }
     }
 
-    /// Position, heading and its sine and cosine at `s`: [`Segment::pose_at`], but inside a
-    /// transition from its nearest knot.
-    fn pose(&self, s: f64) -> (Vector2<f64>, f64, f64, f64) {
-        let (seg, sigma) = self.local(s);
+    /// Position, heading and its sine and cosine at `s` (on `seg` at `sigma`, from
+    /// [`Track::local`]): [`Segment::pose_at`], but inside a transition from its nearest knot.
+    fn pose(&self, s: f64, seg: &Segment, sigma: f64) -> (Vector2<f64>, f64, f64, f64) {
         if matches!(seg.kind, SegmentKind::Transition { .. })
             && s >= 0.0
             && (0.0..=seg.length).contains(&sigma)
@@ -604,7 +603,7 @@ impl Track {
     /// Position, heading, curvature and the track's unit vectors at `s`.
     pub fn frame(&self, s: f64) -> TrackFrame {
         let (seg, sigma) = self.local(s);
-        let (p, heading, sin_h, cos_h) = self.pose(s);
+        let (p, heading, sin_h, cos_h) = self.pose(s, &seg, sigma);
         let tangent = Vector3::new(cos_h, sin_h, 0.0);
         let level_lateral = Vector3::new(-sin_h, cos_h, 0.0);
         // Cant: rotate lateral and up about the tangent; positive cant raises the right rail.
