@@ -27,13 +27,15 @@ use crate::vehicle::{
 /// degree, but at least 2, and at most [`MAX_POINTS`] - 1: after a first-order step the
 /// quadratic still agrees with the evaluated outputs to 1e-5 of the peak force).
 pub const MIN_POINTS: usize = 3;
-/// Longest step whose outputs are interpolated (s); the outputs of longer ones are evaluated.
-/// Where the motion is nearly uniform (steady rolling on straight track) BDF takes steps of
-/// tens of milliseconds at first order, and as a wheel runs into the transition its forces
-/// change within them more than the state's error control sees: at rtol 1e-8 a quadratic over
-/// steps of 35 and 71 ms missed BW's tread normal forces by 0.25 N (5e-6 of the peak force)
-/// where evaluating them gave 2e-8. 10 ms: a tenth of the period of the bogies' 10 Hz modes.
-pub const MAX_INTERPOLATED_STEP: f64 = 0.01;
+/// Longest first-order step whose outputs are interpolated (s); the outputs of longer ones are
+/// evaluated. Where the motion is nearly uniform (steady rolling on straight track) BDF takes
+/// steps of tens of milliseconds at first order (the state is linear in time there), while the
+/// outputs' polynomial is at least quadratic: as a wheel runs into the transition its forces
+/// change within such steps more than the state's error control sees. At rtol 1e-8 a quadratic
+/// over steps of 35 and 71 ms missed BW's tread normal forces by 0.25 N (5e-6 of the peak
+/// force) where evaluating them gave 2e-8. At second order and above the polynomial's degree
+/// is at most the state's. 10 ms: a tenth of the period of the bogies' 10 Hz modes.
+pub const MAX_FIRST_ORDER_STEP: f64 = 0.01;
 pub const MAX_POINTS: usize = 6;
 
 /// Integrates with BDF step by step, delivering the samples at the output times.
@@ -191,7 +193,8 @@ impl Stepper<'_> {
     ) -> Option<RunStatus> {
         iw.interpolate(t, &mut self.y_out);
         let points = self.history.len().min(iw.order().max(2) + 1);
-        if points >= MIN_POINTS && self.history.last_step() <= MAX_INTERPOLATED_STEP {
+        let long_first_order = iw.order() == 1 && self.history.last_step() > MAX_FIRST_ORDER_STEP;
+        if points >= MIN_POINTS && !long_first_order {
             self.sample.t = t;
             self.history.interpolate(t, points, &mut self.sample.wheels);
             self.vehicle
