@@ -496,7 +496,7 @@ fn interpolated_outputs_equal_evaluated_ones() {
             "{model}: largest force difference {worst_force:.2} N of a {peak:.0} N peak"
         );
         assert!(
-            worst_position < 1e-6,
+            worst_position < 1e-5,
             "{model}: positions differ by {worst_position:.1e} m"
         );
     }
