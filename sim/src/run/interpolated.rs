@@ -144,7 +144,7 @@ impl Stepper<'_> {
         }
         let mut next = 1;
         while next <= last {
-            let events = iw.stats.events;
+            let (events, order) = (iw.stats.events, iw.order());
             if let Err(e) = bdf.step(ode, iw) {
                 return failure(e);
             }
@@ -152,7 +152,8 @@ impl Stepper<'_> {
                 return status;
             }
             while next <= last && output_time(scenario, next) <= iw.t() {
-                if let Some(end) = self.output(output_time(scenario, next), ode.inner.ws, iw, out) {
+                let t = output_time(scenario, next);
+                if let Some(end) = self.output(t, order, ode.inner.ws, iw, out) {
                     return end;
                 }
                 next += 1;
@@ -183,17 +184,18 @@ impl Stepper<'_> {
         Ok(())
     }
 
-    /// The sample at output time t inside the last step, delivered.
+    /// The sample at output time t inside the last step (taken at BDF order `order`), delivered.
     fn output(
         &mut self,
         t: f64,
+        order: usize,
         ws: &mut VehicleWorkspace,
         iw: &BdfWorkspace,
         out: &mut Outputs,
     ) -> Option<RunStatus> {
         iw.interpolate(t, &mut self.y_out);
-        let points = self.history.len().min(iw.order().max(2) + 1);
-        let long_first_order = iw.order() == 1 && self.history.last_step() > MAX_FIRST_ORDER_STEP;
+        let points = self.history.len().min(order.max(2) + 1);
+        let long_first_order = order == 1 && self.history.last_step() > MAX_FIRST_ORDER_STEP;
         if points >= MIN_POINTS && !long_first_order {
             self.sample.t = t;
             self.history.interpolate(t, points, &mut self.sample.wheels);
