@@ -226,3 +226,55 @@ fn a_bogie_run_allocates_nothing_per_step() {
         );
     }
 }
+
+/// `run::run` with the default outputs (interpolated between BDF's steps, the step history and
+/// its restarts at contact and segment changes): nothing allocated between the output at 0.5 s
+/// and the end of the run, through the transition into flange contact.
+#[test]
+fn a_bogie_run_with_interpolated_outputs_allocates_nothing_per_step() {
+    use sim::run::{RunStatus, Sink, run};
+    use sim::scenario::{Scenario, ScenarioRequest};
+    use sim::vehicle::{Sample, layout};
+    /// Counts the allocations from the output at `from` on, and remembers the last flange force.
+    struct Counting {
+        from: f64,
+        at_from: Option<usize>,
+        at_end: usize,
+        flange: f64,
+    }
+    impl Sink for Counting {
+        fn record(&mut self, sample: &Sample) -> Result<(), String> {
+            let now = allocations();
+            if self.at_from.is_none() && sample.t >= self.from {
+                self.at_from = Some(now);
+            }
+            self.at_end = now;
+            self.flange = sample.wheels[1].n_flange;
+            Ok(())
+        }
+    }
+    for model in ["bw", "ba"] {
+        let scenario = Scenario::resolve(&ScenarioRequest {
+            models: vec![model.into()],
+            duration: Some(1.6),
+            ..Default::default()
+        })
+        .unwrap();
+        let vehicle = scenario.vehicle(layout::layout(model).unwrap()).unwrap();
+        let mut sink = Counting {
+            from: 0.5,
+            at_from: None,
+            at_end: 0,
+            flange: 0.0,
+        };
+        let report = run(&scenario, &vehicle, &mut sink, &mut |_| {});
+        assert_eq!(report.status, RunStatus::Completed, "{model}");
+        assert_eq!(report.samples, 1601);
+        assert!(sink.flange > 1e3, "{model}: no flange contact reached");
+        let counted = sink.at_end - sink.at_from.unwrap();
+        assert_eq!(
+            counted, 0,
+            "{model}: {counted} allocations over 1.1 s of running"
+        );
+    }
+}
