@@ -393,6 +393,40 @@ mod tests {
         assert_eq!(history.len(), 1);
     }
 
+    /// The event functions' full evaluation is remembered for exactly its state, and forgotten
+    /// by any other evaluation.
+    #[test]
+    fn the_step_end_evaluation_is_reused_only_at_its_state() {
+        let vehicle = Scenario::default()
+            .vehicle(&crate::vehicle::layout::ALL[0])
+            .unwrap();
+        let mut ws = vehicle.workspace().unwrap();
+        let (y, _) = vehicle.steady_rolling(&mut ws).unwrap();
+        let n = y.len();
+        let mut ode = SteppedOde {
+            inner: VehicleOde {
+                vehicle: &vehicle,
+                ws: &mut ws,
+            },
+            evaluated_t: f64::NAN,
+            evaluated_y: vec![0.0; n],
+            dydt: vec![0.0; n],
+        };
+        assert_eq!(ode.dim(), n);
+        assert!(!ode.evaluated_at(0.0, &y));
+        let mut gaps = vec![0.0; ode.event_count()];
+        ode.events(0.01, &y, &mut gaps).unwrap();
+        assert!(gaps.iter().all(|g| *g > 0.0), "{gaps:?}");
+        assert!(ode.evaluated_at(0.01, &y));
+        assert!(!ode.evaluated_at(0.02, &y));
+        let mut moved = y.clone();
+        moved[0] += 1e-9;
+        assert!(!ode.evaluated_at(0.01, &moved));
+        let mut dydt = vec![0.0; n];
+        ode.rhs(0.01, &y, &mut dydt).unwrap();
+        assert!(!ode.evaluated_at(0.01, &y));
+    }
+
     #[test]
     fn lagrange_weights_reproduce_a_cubic_exactly() {
         let times = [0.0, 0.004, 0.0093, 0.0141];
