@@ -455,9 +455,18 @@ fn interpolated_outputs_equal_evaluated_ones() {
                 outputs: Some(outputs.into()),
                 ..Default::default()
             });
-            samples(&s, model).1
+            let (_, samples, report) = samples(&s, model);
+            (samples, report)
         };
         let (interpolated, evaluated) = (run_with("interpolated"), run_with("evaluated"));
+        let (interpolated, report) = interpolated;
+        let evaluated = evaluated.0;
+        // The flange's onset was located (an event ends a step there).
+        assert!(
+            report.integrator.events >= 1,
+            "{model}: {:?}",
+            report.integrator
+        );
         assert_eq!(interpolated.len(), 2001);
         assert_eq!(interpolated.len(), evaluated.len());
         let forces = |s: &Sample| {

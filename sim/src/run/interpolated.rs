@@ -8,9 +8,9 @@
 //! interpolated state, as the state itself is interpolated.
 //!
 //! The wheel forces are smooth between steps except where a contact opens or closes or a wheel
-//! passes onto the next track segment: a step that ends at a contact onset (an event the
-//! integrator located) or across which the set of wheels in flange, groove or tread contact or
-//! the segment under a wheel changed starts the history again, and the output times of the
+//! passes onto the next track segment: a step across which the set of wheels in flange, groove
+//! or tread contact (a contact's onset, located by the integrator, ends a step) or the segment
+//! under a wheel or a track frame changed starts the history again, and the output times of the
 //! steps whose history is still shorter than [`MIN_POINTS`] are evaluated on the interpolated
 //! state instead, as with `OutputMode::Evaluated`.
 
@@ -136,7 +136,7 @@ impl Stepper<'_> {
         out: &mut Outputs,
     ) -> RunStatus {
         let last = output_intervals(scenario);
-        if let Err(status) = self.step_end(ode, iw, y, false) {
+        if let Err(status) = self.step_end(ode, iw, y) {
             return status;
         }
         if let Some(end) = out.emit(&self.sample) {
@@ -144,11 +144,11 @@ impl Stepper<'_> {
         }
         let mut next = 1;
         while next <= last {
-            let (events, order) = (iw.stats.events, iw.order());
+            let order = iw.order();
             if let Err(e) = bdf.step(ode, iw) {
                 return failure(e);
             }
-            if let Err(status) = self.step_end(ode, iw, y, iw.stats.events > events) {
+            if let Err(status) = self.step_end(ode, iw, y) {
                 return status;
             }
             while next <= last && output_time(scenario, next) <= iw.t() {
@@ -162,15 +162,13 @@ impl Stepper<'_> {
         RunStatus::Completed
     }
 
-    /// Evaluates the vehicle at the step's end and adds it to the history (started again at an
-    /// onset or a change of regime). Leaves the sample in `self.sample` and y at the step's
-    /// end.
+    /// Evaluates the vehicle at the step's end and adds it to the history (started again at a
+    /// change of regime). Leaves the sample in `self.sample` and y at the step's end.
     fn step_end(
         &mut self,
         ode: &mut SteppedOde,
         iw: &BdfWorkspace,
         y: &mut [f64],
-        onset: bool,
     ) -> Result<(), RunStatus> {
         let t = iw.t();
         iw.interpolate(t, y);
@@ -180,7 +178,7 @@ impl Stepper<'_> {
             let ws = &mut *ode.inner.ws;
             evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
         }
-        self.history.push(&self.sample, self.vehicle, onset);
+        self.history.push(&self.sample, self.vehicle);
         Ok(())
     }
 
@@ -269,11 +267,12 @@ impl StepHistory {
         }
     }
 
-    /// Adds a step end, first starting the history again if the step ended at an onset or
-    /// the regime changed over it.
-    fn push(&mut self, sample: &Sample, vehicle: &Vehicle, onset: bool) {
+    /// Adds a step end, first starting the history again if the regime changed over the step
+    /// (a contact's onset, which ends a step, is such a change: the contact's force is then
+    /// positive).
+    fn push(&mut self, sample: &Sample, vehicle: &Vehicle) {
         self.newest.set(sample, vehicle);
-        if onset || self.newest != self.regime {
+        if self.newest != self.regime {
             self.len = 0;
             std::mem::swap(&mut self.regime, &mut self.newest);
         }
@@ -343,7 +342,7 @@ mod tests {
         let boundary = vehicle.track().segments()[2].start_s;
         let mut history = StepHistory::default();
         for k in 0..6 {
-            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle, false);
+            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle);
         }
         assert_eq!(history.len(), MAX_POINTS);
         // The newest points, oldest first: a linear fy is reproduced between them.
@@ -354,7 +353,7 @@ mod tests {
             "{}",
             wheels[1].fy_tread
         );
-        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &vehicle, false);
+        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &vehicle);
         assert_eq!(history.len(), MAX_POINTS);
         let restarts = [
             sample(7, [1.0, 7e3], boundary - 0.5),
@@ -362,13 +361,13 @@ mod tests {
             sample(9, [1.0, 0.0], boundary + 0.5),
         ];
         for s in &restarts {
-            history.push(s, &vehicle, false);
+            history.push(s, &vehicle);
             assert_eq!(history.len(), 1, "at {}", s.t);
         }
-        history.push(&sample(10, [1.0, 0.0], boundary + 0.5), &vehicle, false);
+        history.push(&sample(10, [1.0, 0.0], boundary + 0.5), &vehicle);
         assert_eq!(history.len(), 2);
-        history.push(&sample(11, [1.0, 0.0], boundary + 0.5), &vehicle, true);
-        assert_eq!(history.len(), 1);
+        history.push(&sample(11, [1.0, 0.0], boundary + 0.5), &vehicle);
+        assert_eq!(history.len(), 3);
     }
 
     #[test]
@@ -386,10 +385,10 @@ mod tests {
             ..sample(0, [0.0, 0.0], 1.0)
         };
         let mut history = StepHistory::default();
-        history.push(&at(t(boundary - 2e-3)), &vehicle, false);
-        history.push(&at(t(boundary - 1e-3)), &vehicle, false);
+        history.push(&at(t(boundary - 2e-3)), &vehicle);
+        history.push(&at(t(boundary - 1e-3)), &vehicle);
         assert_eq!(history.len(), 2);
-        history.push(&at(t(boundary + 1e-3)), &vehicle, false);
+        history.push(&at(t(boundary + 1e-3)), &vehicle);
         assert_eq!(history.len(), 1);
     }
 
