@@ -467,6 +467,15 @@ fn interpolated_outputs_equal_evaluated_ones() {
             "{model}: {:?}",
             report.integrator
         );
+        // The vehicle is evaluated for the integrator and once more at each step's end (by the
+        // event functions), but not at most output times: far fewer than the 2001 outputs.
+        let stats = &report.integrator;
+        assert!(
+            report.vehicle_evaluations >= stats.evaluations + stats.accepted
+                && report.vehicle_evaluations < stats.evaluations + stats.accepted + 1000,
+            "{model}: {} vehicle evaluations for {stats:?}",
+            report.vehicle_evaluations
+        );
         assert_eq!(interpolated.len(), 2001);
         assert_eq!(interpolated.len(), evaluated.len());
         let forces = |s: &Sample| {

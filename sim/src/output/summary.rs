@@ -377,7 +377,6 @@ pub fn summary_json(
         .zip(&vehicle.params)
         .map(|((name, _), v)| (name.clone(), json!(v)))
         .collect();
-    let evaluations = report.integrator.evaluations.max(1);
     let mut out = json!({
         "model": vehicle.layout.model,
         "description": vehicle.layout.description,
@@ -401,7 +400,9 @@ pub fn summary_json(
         "samples": report.samples,
         "max_constraint_residual": report.max_constraint_residual,
         "max_loop_residual": report.max_loop_residual,
-        "loop_iterations_per_rhs": report.loop_iterations as f64 / evaluations as f64,
+        "loop_iterations_per_rhs": report.loop_iterations as f64
+            / report.vehicle_evaluations.max(1) as f64,
+        "vehicle_evaluations": report.vehicle_evaluations,
         "static_check": static_check,
         "scenario": {
             "speed": scenario.speed,

@@ -36,6 +36,9 @@ pub const MIN_POINTS: usize = 3;
 /// force) where evaluating them gave 2e-8. At second order and above the polynomial's degree
 /// is at most the state's. 10 ms: a tenth of the period of the bogies' 10 Hz modes.
 pub const MAX_FIRST_ORDER_STEP: f64 = 0.01;
+/// ... unless no wheel force changed by more than this over the step (N): steady rolling on
+/// straight track, where the forces are constant and any polynomial holds them.
+pub const STEADY_FORCE_CHANGE: f64 = 1e-3;
 pub const MAX_POINTS: usize = 6;
 
 /// Integrates with BDF step by step, delivering the samples at the output times.
@@ -193,7 +196,9 @@ impl Stepper<'_> {
     ) -> Option<RunStatus> {
         iw.interpolate(t, &mut self.y_out);
         let points = self.history.len().min(order.max(2) + 1);
-        let long_first_order = order == 1 && self.history.last_step() > MAX_FIRST_ORDER_STEP;
+        let long_first_order = order == 1
+            && self.history.last_step() > MAX_FIRST_ORDER_STEP
+            && self.history.last_change() > STEADY_FORCE_CHANGE;
         if points >= MIN_POINTS && !long_first_order {
             self.sample.t = t;
             self.history.interpolate(t, points, &mut self.sample.wheels);
@@ -256,6 +261,20 @@ struct StepHistory {
 impl StepHistory {
     fn len(&self) -> usize {
         self.len
+    }
+
+    /// The largest change of a wheel force (tread, flange, groove) over the last step (N;
+    /// infinite before two step ends).
+    fn last_change(&self) -> f64 {
+        if self.len < 2 {
+            return f64::INFINITY;
+        }
+        let forces = |w: &WheelSample| [w.fx_tread, w.fy_tread, w.n_tread, w.n_flange, w.n_groove];
+        let (old, new) = (&self.wheels[self.len - 2], &self.wheels[self.len - 1]);
+        old.iter()
+            .zip(new)
+            .flat_map(|(a, b)| forces(a).into_iter().zip(forces(b)))
+            .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
     }
 
     /// The length of the last step (infinite before two step ends).

@@ -67,6 +67,9 @@ pub struct RunReport {
     pub max_constraint_residual: f64,
     pub max_loop_residual: f64,
     pub loop_iterations: usize,
+    /// Evaluations of the vehicle: the integrator's right-hand sides, the step ends and the
+    /// outputs evaluated.
+    pub vehicle_evaluations: usize,
 }
 
 impl RunReport {
@@ -98,6 +101,7 @@ pub fn run(
         max_constraint_residual: 0.0,
         max_loop_residual: 0.0,
         loop_iterations: 0,
+        vehicle_evaluations: 0,
     };
     let fail = |t: f64, cause: String| RunStatus::Failed { t, cause };
     let mut ws = match vehicle.workspace() {
@@ -125,6 +129,7 @@ pub fn run(
     report.max_constraint_residual = ws.stats.max_constraint_residual;
     report.max_loop_residual = ws.stats.max_loop_residual;
     report.loop_iterations = ws.stats.loop_iterations;
+    report.vehicle_evaluations = ws.stats.evaluations;
     report.wall_s = start.elapsed().as_secs_f64();
     report
 }
