@@ -335,6 +335,13 @@ pub fn lagrange_weight(times: &[f64], j: usize, t: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// BW on the study's track.
+    fn study_bw() -> Vehicle {
+        Scenario::default()
+            .vehicle(&crate::vehicle::layout::ALL[0])
+            .unwrap()
+    }
+
     /// Step `k`'s end (0.1 ms apart, so that the track frames stay on their segment), the
     /// wheels at arc length s.
     fn sample(k: usize, flange: [f64; 2], s: f64) -> Sample {
@@ -355,9 +362,7 @@ mod tests {
 
     #[test]
     fn the_history_starts_again_where_a_contact_or_a_segment_changes() {
-        let vehicle = Scenario::default()
-            .vehicle(&crate::vehicle::layout::ALL[0])
-            .unwrap();
+        let vehicle = study_bw();
         let boundary = vehicle.track().segments()[2].start_s;
         let mut history = StepHistory::default();
         for k in 0..6 {
@@ -391,9 +396,7 @@ mod tests {
 
     #[test]
     fn the_history_starts_again_where_a_track_frame_changes_segment() {
-        let vehicle = Scenario::default()
-            .vehicle(&crate::vehicle::layout::ALL[0])
-            .unwrap();
+        let vehicle = study_bw();
         let drive = vehicle.drive();
         let frame = drive.frames[0].ahead_of_a;
         let boundary = vehicle.track().segments()[1].start_s;
@@ -415,9 +418,7 @@ mod tests {
     /// by any other evaluation.
     #[test]
     fn the_step_end_evaluation_is_reused_only_at_its_state() {
-        let vehicle = Scenario::default()
-            .vehicle(&crate::vehicle::layout::ALL[0])
-            .unwrap();
+        let vehicle = study_bw();
         let mut ws = vehicle.workspace().unwrap();
         let (y, _) = vehicle.steady_rolling(&mut ws).unwrap();
         let n = y.len();
