@@ -467,12 +467,13 @@ fn interpolated_outputs_equal_evaluated_ones() {
             "{model}: {:?}",
             report.integrator
         );
-        // The vehicle is evaluated for the integrator and once more at each step's end (by the
-        // event functions), but not at most output times: far fewer than the 2001 outputs.
+        // The vehicle is evaluated for the integrator; a step's end reuses the evaluation at
+        // its last Newton iterate, and the outputs are evaluated only where the history
+        // starts again: far fewer extra evaluations than steps, or than the 2001 outputs.
         let stats = &report.integrator;
+        let extra = report.vehicle_evaluations - stats.evaluations;
         assert!(
-            report.vehicle_evaluations >= stats.evaluations + stats.accepted
-                && report.vehicle_evaluations < stats.evaluations + stats.accepted + 1000,
+            report.vehicle_evaluations >= stats.evaluations && extra < 1000,
             "{model}: {} vehicle evaluations for {stats:?}",
             report.vehicle_evaluations
         );

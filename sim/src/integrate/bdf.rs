@@ -466,6 +466,7 @@ impl Bdf {
                         ws.t = t_new;
                         ws.stats.accepted += 1;
                         self.after_accept(ws, iterations);
+                        sys.accepted_after_newton(t_new, &ws.d[..n]);
                         return Ok(());
                     }
                 }

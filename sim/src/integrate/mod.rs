@@ -45,6 +45,12 @@ pub trait OdeSystem {
     /// `|err_i| <= atol w_i + rtol |y_i|`, for components in different units (coordinates and
     /// their rates). Default: all 1.
     fn absolute_tolerance_weights(&self, _weights: &mut [f64]) {}
+    /// Called by an implicit integrator ([`Bdf`]) when it accepts a step ending at (t, y).
+    /// The last `rhs` call was at t, at the Newton iteration's last iterate, which differs from
+    /// `y` only by the final correction (within the Newton tolerance, a thousandth of the error
+    /// tolerance at rtol 1e-6). A system whose next use of (t, y) is an evaluation (events,
+    /// outputs) may take that one instead. Default: nothing.
+    fn accepted_after_newton(&mut self, _t: f64, _y: &[f64]) {}
     /// Number of event functions (see [`OdeSystem::events`]); 0: none.
     fn event_count(&self) -> usize {
         0
