@@ -87,11 +87,11 @@ fn parts(group: &mut BenchmarkGroup<WallTime>, vehicle: &Vehicle, y: &[f64]) {
             black_box(assembled[0])
         })
     });
-    let mut gaps = vec![0.0; 2 * vehicle.wheels.len()];
+    let mut gaps = vec![0.0; vehicle.event_count()];
     group.bench_function("generated/contact_state", |b| {
         b.iter(|| {
             vehicle
-                .contact_gaps(&mut ws, T, black_box(y), &mut gaps)
+                .event_functions(&mut ws, T, black_box(y), &mut gaps)
                 .expect("evaluates");
             black_box(gaps[0])
         })

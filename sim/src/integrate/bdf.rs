@@ -33,6 +33,12 @@ const MAX_EVENT_ITERATIONS: usize = 60;
 const NEWTON_MAX_ITERATIONS: usize = 4;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
+/// A step ends this long before a jump of f ([`OdeSystem::next_discontinuity`]): f must take
+/// its values from before the jump up to this before it, and from after it this after it.
+pub const JUMP_MARGIN: f64 = 1e-9;
+/// After a jump of f the history starts again at first order with this fraction of the step
+/// planned before it.
+const RESTART_STEP_FRACTION: f64 = 0.1;
 /// Klopfenstein-Shampine NDF coefficients (kappa_k, k = 0..5; BDF5 is left unmodified).
 const KAPPA: [f64; MAX_ORDER + 1] = [0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0];
 
@@ -93,6 +99,8 @@ pub struct BdfWorkspace {
     lu: Vec<f64>,
     piv: Vec<usize>,
     lu_valid: bool,
+    /// The last step ended just before a jump of f: the next one starts the history again.
+    restart_pending: bool,
     y_predict: Vec<f64>,
     psi: Vec<f64>,
     y: Vec<f64>,
@@ -258,6 +266,7 @@ impl Bdf {
             sys.events(t0, y0, &mut ws.g_old)
                 .map_err(|source| IntegrateError::System { t: t0, source })?;
         }
+        ws.restart_pending = false;
         ws.started = true;
         Ok(())
     }
@@ -320,6 +329,9 @@ impl Bdf {
         sys: &mut S,
         ws: &mut BdfWorkspace,
     ) -> Result<(), IntegrateError<S::Error>> {
+        if ws.restart_pending {
+            self.restart(sys, ws)?;
+        }
         if sys.event_count() == 0 {
             return self.advance(sys, ws);
         }
@@ -432,10 +444,19 @@ impl Bdf {
                 change_differences(ws, factor);
                 ws.lu_valid = false;
             }
+            // A step ends just before the next jump of f, not across it.
+            let jump = sys.next_discontinuity(ws.t + JUMP_MARGIN) - JUMP_MARGIN;
+            let lands_on_jump = ws.t + ws.h >= jump;
+            if lands_on_jump {
+                let factor = (jump - ws.t) / ws.h;
+                ws.h = jump - ws.t;
+                change_differences(ws, factor);
+                ws.lu_valid = false;
+            }
             if ws.h < self.h_min {
                 return Err(IntegrateError::StepTooSmall { t: ws.t, h: ws.h });
             }
-            let t_new = ws.t + ws.h;
+            let t_new = if lands_on_jump { jump } else { ws.t + ws.h };
             let order = ws.order;
             for c in 0..n {
                 ws.y_predict[c] = (0..=order).map(|j| ws.d[j * n + c]).sum();
@@ -466,6 +487,10 @@ impl Bdf {
                         ws.t = t_new;
                         ws.stats.accepted += 1;
                         self.after_accept(ws, iterations);
+                        // The history starts again with the next step: until then it is
+                        // this step's interpolant.
+                        ws.restart_pending = lands_on_jump;
+                        ws.stats.discontinuities += usize::from(lands_on_jump);
                         sys.accepted_after_newton(t_new, &ws.d[..n]);
                         return Ok(());
                     }
@@ -483,6 +508,29 @@ impl Bdf {
                 }
             }
         }
+    }
+
+    /// Starts the history again at first order from the last accepted point, just before a
+    /// jump of f, with the derivative after it (2 [`JUMP_MARGIN`] later): the differences from
+    /// before the jump would predict the derivative from before it.
+    fn restart<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        ws: &mut BdfWorkspace,
+    ) -> Result<(), IntegrateError<S::Error>> {
+        let n = ws.n;
+        ws.y.copy_from_slice(&ws.d[..n]);
+        rhs(sys, ws.t + 2.0 * JUMP_MARGIN, &ws.y, &mut ws.f0, &mut ws.stats)?;
+        ws.h *= RESTART_STEP_FRACTION;
+        ws.d[n..].iter_mut().for_each(|v| *v = 0.0);
+        for c in 0..n {
+            ws.d[n + c] = ws.h * ws.f0[c];
+        }
+        ws.order = 1;
+        ws.equal_steps = 0;
+        ws.lu_valid = false;
+        ws.restart_pending = false;
+        Ok(())
     }
 
     /// The simplified Newton iteration of the implicit formula, from the prediction.
@@ -650,6 +698,7 @@ impl Integrator for Bdf {
             lu: vec![0.0; n * n],
             piv: vec![0; n],
             lu_valid: false,
+            restart_pending: false,
             y_predict: vec![0.0; n],
             psi: vec![0.0; n],
             y: vec![0.0; n],

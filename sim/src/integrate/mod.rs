@@ -13,7 +13,7 @@ mod bdf;
 mod dopri5;
 mod rk4;
 
-pub use bdf::{Bdf, BdfWorkspace};
+pub use bdf::{Bdf, BdfWorkspace, JUMP_MARGIN};
 pub use dopri5::{Dopri5, Dopri5Workspace};
 pub use rk4::{Rk4, Rk4Workspace};
 
@@ -51,6 +51,12 @@ pub trait OdeSystem {
     /// tolerance at rtol 1e-6). A system whose next use of (t, y) is an evaluation (events,
     /// outputs) may take that one instead. Default: nothing.
     fn accepted_after_newton(&mut self, _t: f64, _y: &[f64]) {}
+    /// The first time after t at which f jumps (a prescribed input's kink, known in advance),
+    /// or infinity. [`Bdf`] ends a step [`JUMP_MARGIN`] before it and starts its history
+    /// again at first order with the derivative from that margin after it. Default: none.
+    fn next_discontinuity(&self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
     /// Number of event functions (see [`OdeSystem::events`]); 0: none.
     fn event_count(&self) -> usize {
         0
@@ -79,6 +85,8 @@ pub struct Stats {
     pub lu_factorisations: usize,
     /// Event onsets located (steps ended at an onset).
     pub events: usize,
+    /// Steps ended at a jump of f ([`OdeSystem::next_discontinuity`]).
+    pub discontinuities: usize,
 }
 
 impl Stats {
@@ -92,6 +100,7 @@ impl Stats {
             jacobian_evals: self.jacobian_evals - before.jacobian_evals,
             lu_factorisations: self.lu_factorisations - before.lu_factorisations,
             events: self.events - before.events,
+            discontinuities: self.discontinuities - before.discontinuities,
         }
     }
     /// Adds another run's counts.
@@ -103,6 +112,7 @@ impl Stats {
         self.jacobian_evals += other.jacobian_evals;
         self.lu_factorisations += other.lu_factorisations;
         self.events += other.events;
+        self.discontinuities += other.discontinuities;
     }
 }
 

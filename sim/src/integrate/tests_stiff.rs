@@ -261,3 +261,75 @@ fn the_onset_of_a_contact_is_located_and_a_step_ends_there() {
         "onset {onset}, step ends {ends:?}"
     );
 }
+
+/// A stiff system whose right-hand side jumps at a known time T (Prothero-Robinson form,
+/// y' = -1e4 (y - g) + g', with g = sin t before T and sin T + 2 (t - T) after: g' jumps from
+/// cos T to 2); the exact solution is y = g.
+struct Kinked {
+    announced: bool,
+}
+const KINK: f64 = 1.0;
+fn kinked(t: f64) -> (f64, f64) {
+    if t < KINK {
+        (t.sin(), t.cos())
+    } else {
+        (KINK.sin() + 2.0 * (t - KINK), 2.0)
+    }
+}
+impl OdeSystem for Kinked {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        let (g, dg) = kinked(t);
+        dy[0] = -1e4 * (y[0] - g) + dg;
+        Ok(())
+    }
+    fn next_discontinuity(&self, t: f64) -> f64 {
+        if self.announced && t < KINK {
+            KINK
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// With the jump announced a step ends just before it, the dense output of that step is still
+/// its own (the history starts again only with the next step), and the run needs fewer steps
+/// than one that finds the jump by rejected steps.
+#[test]
+fn a_step_ends_at_an_announced_jump_and_the_history_starts_again_after_it() {
+    let bdf = Bdf::with_tolerances(1e-8, 1e-10);
+    let run = |announced: bool| {
+        let mut sys = Kinked { announced };
+        let mut ws = bdf.workspace(1);
+        bdf.start(&mut sys, 0.0, &[0.0], &mut ws).unwrap();
+        let mut worst = 0.0f64;
+        let mut y = [0.0];
+        while ws.t() < 2.0 {
+            let t_old = ws.t();
+            bdf.step(&mut sys, &mut ws).unwrap();
+            // The dense output at a few points of the step just taken.
+            for k in 1..4 {
+                let t = t_old + (ws.t() - t_old) * k as f64 / 4.0;
+                ws.interpolate(t, &mut y);
+                worst = worst.max((y[0] - kinked(t).0).abs());
+            }
+            if announced && ws.t() < KINK {
+                assert!(ws.t() <= KINK - JUMP_MARGIN, "a step across the jump: {}", ws.t());
+            }
+        }
+        (ws.stats, worst)
+    };
+    let (landed, landed_error) = run(true);
+    let (found, found_error) = run(false);
+    assert_eq!(landed.discontinuities, 1, "{landed:?}");
+    assert_eq!(found.discontinuities, 0);
+    assert!(landed_error < 1e-7, "dense output off by {landed_error:e}");
+    assert!(found_error < 1e-6, "dense output off by {found_error:e}");
+    assert!(
+        landed.accepted + landed.rejected < found.accepted + found.rejected,
+        "landed {landed:?}, found {found:?}"
+    );
+}

@@ -16,7 +16,7 @@
 //! state instead, as with `OutputMode::Evaluated`.
 
 use super::{Outputs, evaluated_sample, failure, output_intervals, output_time};
-use crate::integrate::{Bdf, BdfWorkspace, Integrator, OdeSystem};
+use crate::integrate::{Bdf, BdfWorkspace, Integrator, JUMP_MARGIN, OdeSystem};
 use crate::run::RunStatus;
 use crate::scenario::Scenario;
 use crate::vehicle::{
@@ -125,6 +125,9 @@ impl OdeSystem for SteppedOde<'_> {
     fn absolute_tolerance_weights(&self, weights: &mut [f64]) {
         self.inner.absolute_tolerance_weights(weights)
     }
+    fn next_discontinuity(&self, t: f64) -> f64 {
+        self.inner.next_discontinuity(t)
+    }
     fn event_count(&self) -> usize {
         self.inner.event_count()
     }
@@ -136,7 +139,7 @@ impl OdeSystem for SteppedOde<'_> {
             vehicle.accelerations(self.inner.ws, t, y, &mut self.dydt)?;
             self.remember(t, y);
         }
-        Vehicle::gaps_of(self.inner.ws, g);
+        self.inner.vehicle.event_functions_of(self.inner.ws, g);
         Ok(())
     }
 }
@@ -161,7 +164,7 @@ impl Stepper<'_> {
         out: &mut Outputs,
     ) -> RunStatus {
         let last = output_intervals(scenario);
-        if let Err(status) = self.step_end(ode, iw, y) {
+        if let Err(status) = self.step_end(ode, iw, y, false) {
             return status;
         }
         if let Some(end) = out.emit(&self.sample) {
@@ -169,11 +172,13 @@ impl Stepper<'_> {
         }
         let mut next = 1;
         while next <= last {
-            let order = iw.order();
+            let (order, before) = (iw.order(), iw.stats);
             if let Err(e) = bdf.step(ode, iw) {
                 return failure(e);
             }
-            if let Err(status) = self.step_end(ode, iw, y) {
+            let at_onset = iw.stats.events > before.events
+                || iw.stats.discontinuities > before.discontinuities;
+            if let Err(status) = self.step_end(ode, iw, y, at_onset) {
                 return status;
             }
             while next <= last && output_time(scenario, next) <= iw.t() {
@@ -194,6 +199,7 @@ impl Stepper<'_> {
         ode: &mut SteppedOde,
         iw: &BdfWorkspace,
         y: &mut [f64],
+        at_onset: bool,
     ) -> Result<(), RunStatus> {
         let t = iw.t();
         iw.interpolate(t, y);
@@ -203,7 +209,7 @@ impl Stepper<'_> {
             let ws = &mut *ode.inner.ws;
             evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
         }
-        self.history.push(&self.sample, self.vehicle);
+        self.history.push(&self.sample, self.vehicle, at_onset);
         Ok(())
     }
 
@@ -252,6 +258,17 @@ struct Regime {
 }
 
 impl Regime {
+    /// Whether `newer` differs from this regime only by onsets the integrator locates: flange
+    /// or groove contacts that closed, wheels and frames that passed onto a later segment.
+    fn onsets_only(&self, newer: &Regime) -> bool {
+        let closed_or_kept = |old: bool, new: bool| new || !old;
+        let wheels = self.wheels.iter().zip(&newer.wheels).all(|(a, b)| {
+            a.0 == b.0 && closed_or_kept(a.1, b.1) && closed_or_kept(a.2, b.2) && b.3 >= a.3
+        });
+        let frames = self.frames.iter().zip(&newer.frames).all(|(a, b)| b >= a);
+        wheels && frames && self.wheels.len() == newer.wheels.len()
+    }
+
     fn set(&mut self, sample: &Sample, vehicle: &Vehicle) {
         let (track, drive) = (vehicle.track(), vehicle.drive());
         self.wheels.clear();
@@ -259,7 +276,9 @@ impl Regime {
             let contacts = (w.n_tread > 0.0, w.n_flange > 0.0, w.n_groove > 0.0);
             (contacts.0, contacts.1, contacts.2, track.segment_index(w.s))
         }));
-        let s_a = drive.arc_length_of_a(sample.t);
+        // As the integrator sees it: a step that ends just before a frame passes a joint ends
+        // at the jump of the right-hand side there (`Bdf`'s JUMP_MARGIN before it).
+        let s_a = drive.arc_length_of_a(sample.t + 2.0 * JUMP_MARGIN);
         self.frames.clear();
         self.frames.extend(
             drive
@@ -278,6 +297,8 @@ struct StepHistory {
     len: usize,
     regime: Regime,
     newest: Regime,
+    /// The newest step end opened the regime at an onset: the next polynomial starts from it.
+    restart_at_newest: bool,
 }
 
 impl StepHistory {
@@ -308,13 +329,23 @@ impl StepHistory {
         }
     }
 
-    /// Adds a step end, first starting the history again if the regime changed over the step
-    /// (a contact's onset, which ends a step, is such a change: the contact's force is then
-    /// positive).
-    fn push(&mut self, sample: &Sample, vehicle: &Vehicle) {
+    /// Adds a step end, first starting the history again if the regime changed over the step.
+    /// A step that ends at a located onset (`at_onset`: just past a flange or groove contact's
+    /// closing or a track joint) where nothing else changed ends the old regime's polynomial
+    /// too, as the forces are continuous there (a closing contact's force starts from zero,
+    /// at a joint only the forces' rates jump), so its outputs stay interpolated; the next
+    /// polynomial starts from it.
+    fn push(&mut self, sample: &Sample, vehicle: &Vehicle, at_onset: bool) {
         self.newest.set(sample, vehicle);
+        if self.restart_at_newest {
+            self.keep_only_newest();
+        }
         if self.newest != self.regime {
-            self.len = 0;
+            self.restart_at_newest =
+                at_onset && self.len > 0 && self.regime.onsets_only(&self.newest);
+            if !self.restart_at_newest {
+                self.len = 0;
+            }
             std::mem::swap(&mut self.regime, &mut self.newest);
         }
         if self.len == MAX_POINTS {
@@ -325,6 +356,13 @@ impl StepHistory {
         self.times[self.len] = sample.t;
         self.wheels[self.len].clone_from(&sample.wheels);
         self.len += 1;
+    }
+
+    fn keep_only_newest(&mut self) {
+        self.times[0] = self.times[self.len - 1];
+        self.wheels.swap(0, self.len - 1);
+        self.len = 1;
+        self.restart_at_newest = false;
     }
 
     /// The wheels at t from the polynomial through the newest `points` step ends.
@@ -388,7 +426,7 @@ mod tests {
         let boundary = vehicle.track().segments()[2].start_s;
         let mut history = StepHistory::default();
         for k in 0..6 {
-            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle);
+            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle, false);
         }
         assert_eq!(history.len(), MAX_POINTS);
         // The newest points, oldest first: a linear fy is reproduced between them.
@@ -399,7 +437,7 @@ mod tests {
             "{}",
             wheels[1].fy_tread
         );
-        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &vehicle);
+        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &vehicle, false);
         assert_eq!(history.len(), MAX_POINTS);
         let restarts = [
             sample(7, [1.0, 7e3], boundary - 0.5),
@@ -407,13 +445,45 @@ mod tests {
             sample(9, [1.0, 0.0], boundary + 0.5),
         ];
         for s in &restarts {
-            history.push(s, &vehicle);
+            history.push(s, &vehicle, false);
             assert_eq!(history.len(), 1, "at {}", s.t);
         }
-        history.push(&sample(10, [1.0, 0.0], boundary + 0.5), &vehicle);
+        history.push(&sample(10, [1.0, 0.0], boundary + 0.5), &vehicle, false);
         assert_eq!(history.len(), 2);
-        history.push(&sample(11, [1.0, 0.0], boundary + 0.5), &vehicle);
+        history.push(&sample(11, [1.0, 0.0], boundary + 0.5), &vehicle, false);
         assert_eq!(history.len(), 3);
+    }
+
+    /// At a located onset the old polynomial takes the new step end too (its outputs stay
+    /// interpolated), and the next one starts from that end; a contact that opens starts the
+    /// history again even at an onset.
+    #[test]
+    fn a_located_onset_ends_the_old_polynomial_and_starts_the_next() {
+        let vehicle = study_bw();
+        let boundary = vehicle.track().segments()[2].start_s;
+        let mut history = StepHistory::default();
+        for k in 0..3 {
+            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle, false);
+        }
+        // Wheel 0's flange closes and both wheels pass the joint.
+        history.push(&sample(3, [1.0, 5e3], boundary + 0.5), &vehicle, true);
+        assert_eq!(history.len(), 4);
+        let mut wheels = Vec::new();
+        history.interpolate(2.5e-4, 4, &mut wheels);
+        assert!((wheels[1].fy_tread - 2.5e3).abs() < 1e-9);
+        // The cubic through 0, 0, 0, 1 at 2.5 steps: 2.5 * 1.5 * 0.5 / 6.
+        assert!((wheels[0].n_flange - 0.3125).abs() < 1e-12, "{}", wheels[0].n_flange);
+        history.push(&sample(4, [1.0, 5e3], boundary + 0.5), &vehicle, false);
+        assert_eq!(history.len(), 2);
+        history.interpolate(3.5e-4, 2, &mut wheels);
+        assert!((wheels[0].n_flange - 1.0).abs() < 1e-12);
+        // Wheel 1's flange opens: not an onset, whatever the integrator says.
+        history.push(&sample(5, [1.0, 0.0], boundary + 0.5), &vehicle, true);
+        assert_eq!(history.len(), 1);
+        // Without a located onset a closing starts the history again too.
+        history.push(&sample(6, [1.0, 0.0], boundary + 0.5), &vehicle, false);
+        history.push(&sample(7, [1.0, 1.0], boundary + 0.5), &vehicle, false);
+        assert_eq!(history.len(), 1);
     }
 
     #[test]
@@ -429,10 +499,10 @@ mod tests {
             ..sample(0, [0.0, 0.0], 1.0)
         };
         let mut history = StepHistory::default();
-        history.push(&at(t(boundary - 2e-3)), &vehicle);
-        history.push(&at(t(boundary - 1e-3)), &vehicle);
+        history.push(&at(t(boundary - 2e-3)), &vehicle, false);
+        history.push(&at(t(boundary - 1e-3)), &vehicle, false);
         assert_eq!(history.len(), 2);
-        history.push(&at(t(boundary + 1e-3)), &vehicle);
+        history.push(&at(t(boundary + 1e-3)), &vehicle, false);
         assert_eq!(history.len(), 1);
     }
 

@@ -167,6 +167,8 @@ pub struct Vehicle {
     /// Runtime parameter values, in the model's order.
     pub params: Vec<f64>,
     static_load: StaticLoad,
+    /// Arc lengths of the joints between track segments (where the curvature's rate jumps).
+    track_joints: Vec<f64>,
 }
 
 /// Everything one evaluation finds out about a wheel.
@@ -322,6 +324,10 @@ impl Vehicle {
             },
             wheels: wheels.iter().map(|w| w.tread).collect(),
         };
+        let track_joints = tread.track.segments()[1..]
+            .iter()
+            .map(|seg| seg.start_s)
+            .collect();
         let mut vehicle = Vehicle {
             layout,
             model,
@@ -332,6 +338,7 @@ impl Vehicle {
             flange: settings.flange,
             params,
             static_load,
+            track_joints,
         };
         vehicle.place(settings.front_wheels_at)?;
         Ok(vehicle)
@@ -468,27 +475,63 @@ impl Vehicle {
         Ok(())
     }
 
-    /// The flange and groove gaps of every wheel at (t, y) (m; a groove's is infinite on a rail
-    /// without one): the event functions whose onsets the integrator locates.
-    pub fn contact_gaps(
+    /// The number of [`Vehicle::event_functions`].
+    pub fn event_count(&self) -> usize {
+        (2 + self.track_joints().len()) * self.wheels.len()
+    }
+
+    /// The event functions at (t, y), whose onsets (from positive to not) the integrator
+    /// locates and ends a step at: the flange and groove gaps of every wheel (m; a groove's is
+    /// infinite on a rail without one), then for every joint between track segments the arc
+    /// length still to go to it (m) of each wheel's tread contact. Past a joint the track's
+    /// curvature changes at another rate: the forces have a kink there, and the outputs'
+    /// polynomials start again (`sim/src/run/interpolated.rs`). (The track frames' passing is
+    /// known in advance: [`Vehicle::next_drive_jump`].)
+    pub fn event_functions(
         &self,
         ws: &mut VehicleWorkspace,
         t: f64,
         y: &[f64],
-        gaps: &mut [f64],
+        g: &mut [f64],
     ) -> Result<(), VehicleError> {
         self.load(ws, t, y);
         self.solve(ws, t, false)?;
-        Self::gaps_of(ws, gaps);
+        self.event_functions_of(ws, g);
         Ok(())
     }
 
-    /// The gaps of [`Vehicle::contact_gaps`] at the state last evaluated in `ws`.
-    pub fn gaps_of(ws: &VehicleWorkspace, gaps: &mut [f64]) {
+    /// The [`Vehicle::event_functions`] at the state last evaluated in `ws`.
+    pub fn event_functions_of(&self, ws: &VehicleWorkspace, g: &mut [f64]) {
+        let (gaps, crossings) = g.split_at_mut(2 * ws.wheels.len());
         for (pair, w) in gaps.chunks_mut(2).zip(&ws.wheels) {
             pair[0] = w.flange.gap;
             pair[1] = w.groove.map_or(f64::INFINITY, |g| g.gap);
         }
+        let joints = self.track_joints();
+        for (to_go, w) in crossings.chunks_mut(joints.len()).zip(&ws.wheels) {
+            for (g, joint) in to_go.iter_mut().zip(joints) {
+                *g = joint - w.kinematics.s;
+            }
+        }
+    }
+
+    /// The first time after t at which a track frame passes a joint between track segments
+    /// (infinite if none): the frames' prescribed heading acceleration V^2 dkappa/ds jumps
+    /// there, and with it the right-hand side. (The integrator's margin either side of it,
+    /// 1e-9 s, puts a frame 7e-9 m from the joint, far above the rounding of its arc length.)
+    pub fn next_drive_jump(&self, t: f64) -> f64 {
+        let drive = self.drive();
+        let times = drive.frames.iter().flat_map(|f| {
+            let s0 = drive.arc_length_of_a(0.0) + f.ahead_of_a;
+            self.track_joints()
+                .iter()
+                .map(move |joint| (joint - s0) / drive.speed)
+        });
+        times.filter(|&j| j > t).fold(f64::INFINITY, f64::min)
+    }
+
+    fn track_joints(&self) -> &[f64] {
+        &self.track_joints
     }
 
     /// Puts the state y and the prescribed motion at t into the workspace.

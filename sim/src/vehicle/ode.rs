@@ -44,13 +44,16 @@ impl OdeSystem for VehicleOde<'_> {
         let n = self.vehicle.nq();
         weights[n..].fill(1.0 / RATE_TOLERANCE_TIME);
     }
-    /// The flange and groove gaps of every wheel: an implicit integrator ends a step at each
-    /// contact's onset.
+    /// [`Vehicle::event_functions`]: an implicit integrator ends a step at each contact's onset
+    /// and where a wheel passes onto the next track segment.
+    fn next_discontinuity(&self, t: f64) -> f64 {
+        self.vehicle.next_drive_jump(t)
+    }
     fn event_count(&self) -> usize {
-        2 * self.vehicle.wheels.len()
+        self.vehicle.event_count()
     }
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), VehicleError> {
-        self.vehicle.contact_gaps(self.ws, t, y, g)
+        self.vehicle.event_functions(self.ws, t, y, g)
     }
     fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, VehicleError> {
         let choices = self.ws.reducer().partition().choices;

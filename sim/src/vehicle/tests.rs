@@ -228,3 +228,33 @@ fn tread_rows_are_the_derivatives_of_the_gaps() {
         }
     }
 }
+
+/// The right-hand side's jumps are where a track frame passes a joint of the study's track:
+/// each frame and joint once, in order, with the frame on either side of the joint 1 ns before
+/// and after (the integrator's margin).
+#[test]
+fn drive_jumps_are_where_the_track_frames_pass_the_joints() {
+    let v = vehicle("bw", Track::study());
+    let (drive, track) = (v.drive(), v.track());
+    let mut jumps = Vec::new();
+    let mut t = 0.0;
+    while t < 100.0 {
+        t = v.next_drive_jump(t);
+        if t.is_finite() {
+            jumps.push(t);
+        }
+    }
+    assert_eq!(jumps.len(), drive.frames.len() * (track.segments().len() - 1));
+    assert!(jumps.windows(2).all(|w| w[0] < w[1]), "{jumps:?}");
+    for t in jumps {
+        let segments_at = |t: f64| {
+            let s_a = drive.arc_length_of_a(t);
+            drive
+                .frames
+                .iter()
+                .map(|f| track.segment_index(s_a + f.ahead_of_a))
+                .sum::<usize>()
+        };
+        assert_eq!(segments_at(t + 1e-9), segments_at(t - 1e-9) + 1, "at {t}");
+    }
+}
