@@ -10,6 +10,7 @@
 pub mod creep;
 pub mod fastsim;
 pub mod flange;
+pub mod gap_bound;
 pub mod hertz;
 pub mod kalker;
 pub mod kinematics;

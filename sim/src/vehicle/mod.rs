@@ -35,7 +35,9 @@ use crate::contact::kinematics::{TreadKinematics, WheelState, tread_kinematics_a
 use crate::contact::tread_geometry::TreadGeometry;
 use crate::contact::{
     ContactError, CreepForces, FlangeContact, FlangeFace, FlangeParameters, GrooveParameters,
-    TreadShape, WheelGeometry, WheelRailModel, flange::flange_contact_near, tread_forces,
+    TreadShape, WheelGeometry, WheelRailModel, flange::flange_contact_near,
+    gap_bound::{GapReference, PoseOnTrack},
+    tread_forces,
 };
 use crate::loads::add_generalized_forces;
 use crate::track::Track;
@@ -211,6 +213,8 @@ pub struct VehicleWorkspace {
     sensors: Vec<SensorKinematics>,
     flange_loads: Vec<f64>,
     extra: Vec<f64>,
+    /// Per wheel, its gauge and groove faces' last exact evaluation, to bound their gaps by.
+    gap_references: Vec<[Option<GapReference>; 2]>,
     /// The wheels at the last evaluated state.
     pub wheels: Vec<WheelEval>,
     /// q'' at the last evaluated state.
@@ -448,6 +452,7 @@ impl Vehicle {
             sensors: vec![SensorKinematics::new(n); info.sensors.len()],
             flange_loads: vec![0.0; n],
             extra: vec![0.0; n],
+            gap_references: vec![[None; 2]; self.wheels.len()],
             wheels: Vec::with_capacity(self.wheels.len()),
             qdd: vec![0.0; n],
             stats: VehicleStats::default(),
@@ -577,6 +582,7 @@ impl Vehicle {
             sensors,
             flange_loads,
             extra,
+            gap_references,
             wheels,
             qdd,
             stats,
@@ -597,7 +603,8 @@ impl Vehicle {
                     .for_each(|(s, d)| s.clone_from(d)),
                 None => self.model.sensors(&x, sensors),
             }
-            self.contact_state(t, sensors, wheels, flange_loads, tread_cache)?;
+            let faces = (gap_references.as_mut_slice(), flange_loads.as_mut_slice());
+            self.contact_state(t, sensors, wheels, faces, tread_cache)?;
             if !with_loop {
                 return Ok(());
             }
@@ -680,7 +687,7 @@ impl Vehicle {
         t: f64,
         sensors: &[SensorKinematics],
         wheels: &mut Vec<WheelEval>,
-        flange_loads: &mut [f64],
+        (gap_references, flange_loads): (&mut [[Option<GapReference>; 2]], &mut [f64]),
         cache: &RefCell<TreadCache>,
     ) -> Result<(), VehicleError> {
         flange_loads.fill(0.0);
@@ -695,8 +702,15 @@ impl Vehicle {
             );
             let geometry = cache.borrow_mut().geometry(&self.tread, i, sensor, t);
             let kinematics = tread_kinematics_at(&state, &geometry);
-            let face = |face: FlangeFace, groove: &GrooveParameters| {
-                flange_contact_near(
+            let pose = PoseOnTrack::new(&state, &self.track().frame(kinematics.s));
+            let references = &mut gap_references[i];
+            // Exactly only where the gap may be closing (contact/gap_bound.rs).
+            let mut face = |face: FlangeFace, groove: &GrooveParameters| {
+                let reference = &mut references[face as usize];
+                if let Some(bounded) = reference.and_then(|r| r.contact_at(&pose)) {
+                    return bounded;
+                }
+                let contact = flange_contact_near(
                     &state,
                     kinematics.s,
                     w.tread.radius,
@@ -705,7 +719,9 @@ impl Vehicle {
                     face,
                     &w.geometry.flange,
                     groove,
-                )
+                );
+                *reference = Some(GapReference { pose, contact });
+                contact
             };
             let default_groove = GrooveParameters::default();
             let flange = face(
@@ -723,6 +739,9 @@ impl Vehicle {
                             c.face
                         )),
                     });
+                }
+                if c.force == Vector3::zeros() {
+                    continue; // most faces, most of the time: nothing to add
                 }
                 add_generalized_forces(
                     sensor,

@@ -258,3 +258,51 @@ fn drive_jumps_are_where_the_track_frames_pass_the_joints() {
         assert_eq!(segments_at(t + 1e-9), segments_at(t - 1e-9) + 1, "at {t}");
     }
 }
+
+/// A workspace that has evaluated a nearby state bounds the faces far from their rails instead
+/// of evaluating them (contact/gap_bound.rs): at a state 2 mm and 2 mrad from a first one the
+/// event functions (the gaps) are lower bounds of a fresh workspace's exact ones, equal where a
+/// face is near its rail, and the accelerations are the same (no face carries a force).
+#[test]
+fn faces_far_from_their_rails_are_bounded_not_evaluated() {
+    let v = vehicle("bw", Track::study());
+    let mut warm = v.workspace().unwrap();
+    let (y0, _) = v.steady_rolling(&mut warm).unwrap();
+    let n = v.nq();
+    let mut y1 = y0.clone();
+    let coordinate = |name: &str| {
+        let names = &v.model().info().coordinates;
+        names.iter().position(|c| c == name).unwrap()
+    };
+    y1[coordinate("front_lateral")] += 2e-3;
+    y1[coordinate("front_yaw")] += 2e-3;
+    y1[n + coordinate("front_lateral")] += 0.01;
+    let mut g_warm = vec![0.0; v.event_count()];
+    let mut g_fresh = g_warm.clone();
+    v.event_functions(&mut warm, 0.0, &y0, &mut g_warm).unwrap();
+    v.event_functions(&mut warm, 0.0, &y1, &mut g_warm).unwrap();
+    let mut fresh = v.workspace().unwrap();
+    v.event_functions(&mut fresh, 0.0, &y1, &mut g_fresh).unwrap();
+    let faces = 2 * v.wheels.len();
+    let mut bounded = 0;
+    for (warm, exact) in g_warm[..faces].iter().zip(&g_fresh[..faces]) {
+        assert!(warm <= exact && *warm > 0.0, "{g_warm:?} against {g_fresh:?}");
+        if warm < exact {
+            bounded += 1;
+        }
+        if *exact < 1e-3 {
+            assert_eq!(warm, exact);
+        }
+    }
+    // The front wheels' groove faces (the gauge faces come within the margin or near it).
+    assert!(bounded >= 2, "{bounded}: {g_warm:?} against {g_fresh:?}");
+    assert_eq!(g_warm[faces..], g_fresh[faces..]);
+    let (mut a_warm, mut a_fresh) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    v.accelerations(&mut warm, 0.0, &y1, &mut a_warm).unwrap();
+    v.accelerations(&mut fresh, 0.0, &y1, &mut a_fresh).unwrap();
+    let worst = a_warm
+        .iter()
+        .zip(&a_fresh)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(worst < 1e-9, "accelerations differ by {worst}");
+}
