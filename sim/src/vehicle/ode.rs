@@ -30,12 +30,18 @@ impl OdeSystem for VehicleOde<'_> {
         self.vehicle.accelerations(self.ws, t, y, dydt)
     }
     /// The dependent coordinates and their rates: every evaluation solves them again from the
-    /// independent ones, so f does not depend on their entries in y.
+    /// independent ones, so f does not depend on their entries in y. And the wheels' spin
+    /// angles: a wheel is a body of revolution (equal diametral inertias, suspension and
+    /// contact on its axle), so nothing depends on how far it has turned
+    /// (`accelerations_do_not_depend_on_the_spin_angles`, vehicle/tests.rs).
     fn inactive_components(&self, mask: &mut [bool]) {
         let n = self.vehicle.nq();
         for &c in self.ws.reducer().dependent() {
             mask[c] = true;
             mask[n + c] = true;
+        }
+        for w in &self.vehicle.wheels {
+            mask[w.spin] = true;
         }
     }
     /// The rates' absolute tolerance is the coordinates' over [`RATE_TOLERANCE_TIME`]: atol

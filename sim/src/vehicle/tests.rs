@@ -306,3 +306,41 @@ fn faces_far_from_their_rails_are_bounded_not_evaluated() {
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(worst < 1e-9, "accelerations differ by {worst}");
 }
+
+/// The right-hand side does not depend on the wheels' spin angles (their Jacobian columns are
+/// left out, vehicle/ode.rs): turned by a quarter and by 2.5 turns, every bogie's accelerations
+/// agree with the unturned ones to rounding, in the transition, at a perturbed state.
+#[test]
+fn accelerations_do_not_depend_on_the_spin_angles() {
+    for name in ["bw", "bi", "ba"] {
+        let v = vehicle(name, Track::study());
+        let mut ws = v.workspace().unwrap();
+        let (y0, _) = v.steady_rolling(&mut ws).unwrap();
+        let n = v.nq();
+        let (q, qd) = perturbed_state(&v, 7, 1e-3);
+        let mut y = y0.clone();
+        for i in 0..n {
+            y[i] += q[i];
+            y[n + i] = qd[i];
+        }
+        let t = 1.5;
+        let mut base = vec![0.0; 2 * n];
+        // Fresh workspaces for both: the normal-creep loop starts from the same forces.
+        v.accelerations(&mut v.workspace().unwrap(), t, &y, &mut base).unwrap();
+        let scale = base.iter().fold(1.0f64, |m, a| m.max(a.abs()));
+        for turn in [0.5 * std::f64::consts::FRAC_PI_2, 5.0 * std::f64::consts::PI] {
+            let mut turned = y.clone();
+            for w in &v.wheels {
+                turned[w.spin] += turn;
+            }
+            let mut fresh = v.workspace().unwrap();
+            let mut a = vec![0.0; 2 * n];
+            v.accelerations(&mut fresh, t, &turned, &mut a).unwrap();
+            let worst = a
+                .iter()
+                .zip(&base)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            assert!(worst < 1e-9 * scale, "{name}: turned by {turn}: {worst} of {scale}");
+        }
+    }
+}
