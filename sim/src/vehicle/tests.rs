@@ -319,10 +319,8 @@ fn accelerations_do_not_depend_on_the_spin_angles() {
         let n = v.nq();
         let (q, qd) = perturbed_state(&v, 7, 1e-3);
         let mut y = y0.clone();
-        for i in 0..n {
-            y[i] += q[i];
-            y[n + i] = qd[i];
-        }
+        y[..n].iter_mut().zip(&q).for_each(|(y, q)| *y += q);
+        y[n..].copy_from_slice(&qd);
         let t = 1.5;
         let mut base = vec![0.0; 2 * n];
         // Fresh workspaces for both: the normal-creep loop starts from the same forces.
