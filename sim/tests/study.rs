@@ -461,9 +461,11 @@ fn interpolated_outputs_equal_evaluated_ones() {
         let (interpolated, evaluated) = (run_with("interpolated"), run_with("evaluated"));
         let (interpolated, report) = interpolated;
         let evaluated = evaluated.0;
-        // The flange's onset was located (an event ends a step there).
+        // Steps ended at the onsets located: each of the four wheels passing the transition's
+        // start, and a flange closing; and just before the right-hand side's jumps where the
+        // two track frames (BA: and its third) pass it.
         assert!(
-            report.integrator.events >= 1,
+            report.integrator.events >= 5 && report.integrator.discontinuities >= 2,
             "{model}: {:?}",
             report.integrator
         );
