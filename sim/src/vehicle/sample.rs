@@ -136,14 +136,16 @@ impl WheelSample {
     /// `sum_j weights[j] * samples[j]` field by field, with Y/Q taken again from the combined
     /// Y and Q (a ratio is not linear): the value of an interpolating polynomial through the
     /// samples when the weights are its Lagrange weights.
-    pub fn combination<'a>(weighted: impl Iterator<Item = (f64, &'a WheelSample)> + Clone) -> Self {
+    pub fn combination<'a>(weighted: impl Iterator<Item = (f64, &'a WheelSample)>) -> Self {
         let mut out = WheelSample::default();
-        macro_rules! combine {
+        macro_rules! add {
             ($($field:ident),*) => {
-                $(out.$field = weighted.clone().map(|(w, s)| w * s.$field).sum();)*
+                for (w, s) in weighted {
+                    $(out.$field += w * s.$field;)*
+                }
             };
         }
-        for_each_wheel_field!(combine);
+        for_each_wheel_field!(add);
         out.y_over_q = y_over_q(out.y_lateral, out.q_vertical);
         out
     }
