@@ -196,7 +196,7 @@ impl Vehicle {
             params: &self.params,
         };
         self.model
-            .sensors(&at.at(&y[..n], &y[n..]), &mut scratch.sensors);
+            .sensor_poses(&at.at(&y[..n], &y[n..]), &mut scratch.sensors);
         self.poses_from(&scratch.sensors, out);
     }
 
