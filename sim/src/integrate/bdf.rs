@@ -96,6 +96,9 @@ pub struct BdfWorkspace {
     jacobian_current: bool,
     /// Components f does not depend on: their columns are zero.
     inactive: Vec<bool>,
+    /// The other components, in order, and a solution's part on them.
+    active: Vec<usize>,
+    active_x: Vec<f64>,
     lu: Vec<f64>,
     piv: Vec<usize>,
     lu_valid: bool,
@@ -125,6 +128,43 @@ pub struct BdfWorkspace {
 }
 
 impl BdfWorkspace {
+    /// LU factors of the iteration matrix I - c J on the active components only. J's columns
+    /// of the inactive ones are zero, so with the components ordered (active, inactive)
+    /// `I - c J = [[I - c J_aa, 0], [-c J_ia, I]]`: the inactive part of a solution follows from
+    /// the active one (BA: 18 active of 46, a 16th of the factorisation's work).
+    fn factor_iteration_matrix(&mut self, c: f64) -> Result<(), usize> {
+        let (n, na) = (self.n, self.active.len());
+        // dense::lu_factor works on column-major storage.
+        for (ja, &j) in self.active.iter().enumerate() {
+            for (ia, &i) in self.active.iter().enumerate() {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                self.lu[ja * na + ia] = identity - c * self.jacobian[i * n + j];
+            }
+        }
+        dense::lu_factor(&mut self.lu[..na * na], na, &mut self.piv[..na])
+    }
+
+    /// `dy <- (I - c J)^-1 dy` with the factors of [`BdfWorkspace::factor_iteration_matrix`]:
+    /// the active components by the LU factors, then `x_i = r_i + c J_ia x_a`.
+    fn solve_iteration_matrix(&mut self, c: f64) {
+        let (n, na) = (self.n, self.active.len());
+        let x = &mut self.active_x[..na];
+        for (v, &i) in x.iter_mut().zip(&self.active) {
+            *v = self.dy[i];
+        }
+        dense::lu_solve(&self.lu[..na * na], na, &self.piv[..na], x);
+        for (i, inactive) in self.inactive.iter().enumerate() {
+            if *inactive {
+                let row = &self.jacobian[i * n..(i + 1) * n];
+                let coupled: f64 = self.active.iter().zip(x.iter()).map(|(&j, v)| row[j] * v).sum();
+                self.dy[i] += c * coupled;
+            }
+        }
+        for (v, &i) in x.iter().zip(&self.active) {
+            self.dy[i] = *v;
+        }
+    }
+
     /// Time reached by the last accepted step.
     pub fn t(&self) -> f64 {
         self.t
@@ -299,6 +339,8 @@ impl Bdf {
         rhs(sys, t, &ws.y, &mut ws.f0, &mut ws.stats)?;
         ws.inactive.iter_mut().for_each(|v| *v = false);
         sys.inactive_components(&mut ws.inactive);
+        ws.active.clear();
+        ws.active.extend((0..n).filter(|&j| !ws.inactive[j]));
         for j in 0..n {
             if ws.inactive[j] {
                 (0..n).for_each(|i| ws.jacobian[i * n + j] = 0.0);
@@ -466,15 +508,8 @@ impl Bdf {
             }
             let c = ws.h / alpha(order);
             if !ws.lu_valid {
-                // dense::lu_factor works on column-major storage.
-                for i in 0..n {
-                    for j in 0..n {
-                        let identity = if i == j { 1.0 } else { 0.0 };
-                        ws.lu[j * n + i] = identity - c * ws.jacobian[i * n + j];
-                    }
-                }
                 ws.stats.lu_factorisations += 1;
-                if dense::lu_factor(&mut ws.lu, n, &mut ws.piv).is_err() {
+                if ws.factor_iteration_matrix(c).is_err() {
                     return Err(IntegrateError::InvalidInput {
                         what: format!("singular iteration matrix I - h J / alpha at t = {}", ws.t),
                     });
@@ -556,7 +591,7 @@ impl Bdf {
             for i in 0..n {
                 ws.dy[i] = c * ws.f[i] - ws.psi[i] - ws.correction[i];
             }
-            dense::lu_solve(&ws.lu, n, &ws.piv, &mut ws.dy);
+            ws.solve_iteration_matrix(c);
             let norm = rms_scaled(&ws.dy, &ws.scale);
             let rate = previous.map(|p| norm / p);
             if let Some(rate) = rate
@@ -695,6 +730,8 @@ impl Integrator for Bdf {
             jacobian: vec![0.0; n * n],
             jacobian_current: false,
             inactive: vec![false; n],
+            active: Vec::with_capacity(n),
+            active_x: vec![0.0; n],
             lu: vec![0.0; n * n],
             piv: vec![0; n],
             lu_valid: false,

@@ -333,3 +333,48 @@ fn a_step_ends_at_an_announced_jump_and_the_history_starts_again_after_it() {
         "landed {landed:?}, found {found:?}"
     );
 }
+
+/// a' = -50 a + 10 c, b' = a + c^2, c' = -c: f does not depend on b, an inactive component.
+struct Tail {
+    declare: bool,
+}
+impl OdeSystem for Tail {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        3
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        dy[0] = -50.0 * y[0] + 10.0 * y[2];
+        dy[1] = y[0] + y[2] * y[2];
+        dy[2] = -y[2];
+        Ok(())
+    }
+    fn inactive_components(&self, mask: &mut [bool]) {
+        mask[1] = self.declare;
+    }
+}
+
+/// The iteration matrix factored on the active components only solves the same Newton systems
+/// as the whole matrix: the same steps and iterations, the same solution to rounding.
+#[test]
+fn an_inactive_component_is_solved_from_the_active_ones() {
+    let bdf = Bdf::with_tolerances(1e-8, 1e-10);
+    let run = |declare: bool| {
+        let mut y = [1.0, 0.0, 1.0];
+        let mut ws = bdf.workspace(3);
+        let stats = bdf
+            .integrate(&mut Tail { declare }, 0.0, 2.0, &mut y, &mut ws)
+            .unwrap();
+        (y, stats)
+    };
+    let ((declared, s1), (whole, s2)) = (run(true), run(false));
+    assert_eq!((s1.accepted, s1.rejected), (s2.accepted, s2.rejected));
+    assert!(s1.evaluations < s2.evaluations, "one Jacobian column fewer");
+    for (a, b) in declared.iter().zip(&whole) {
+        assert!((a - b).abs() < 1e-9, "{declared:?} against {whole:?}");
+    }
+    // The exact b(2): the integral of a + c^2 with c = e^-t, a = (1 - 10/49) e^-50t + (10/49) e^-t.
+    let (k, e1, e50) = (10.0 / 49.0, (-2.0f64).exp(), (-100.0f64).exp());
+    let b = (1.0 - k) * (1.0 - e50) / 50.0 + k * (1.0 - e1) + 0.5 * (1.0 - e1 * e1);
+    assert!((declared[1] - b).abs() < 1e-6, "{} against {b}", declared[1]);
+}
