@@ -17,16 +17,92 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// round(a 10^k) with a single rounding where 10^k is exact.
+/// `a 10^k` with a single rounding where 10^k is exact.
 fn scaled(a: f64, k: i32) -> f64 {
-    let m = if (0..=22).contains(&k) {
+    if (0..=22).contains(&k) {
         a * POW10[k as usize]
     } else if (-22..0).contains(&k) {
         a / POW10[(-k) as usize]
+    } else if k > 308 {
+        // 10^k overflows: |x| < 1e-302, in two steps.
+        a * 1e30 * 10f64.powi(k - 30)
     } else {
         a * 10f64.powi(k)
+    }
+}
+
+/// `m.round()` for 0.5 <= m < 2^52, without the libcall `round` is on a target without
+/// SSE4.1. The sum m + 0.5 may round, but never up to the next integer: if n <= m + 0.5 < n + 1
+/// (n >= 1), the doubles just below n + 0.5 and just below n + 1 have one spacing u (no power of
+/// two, an integer, lies in [n + 0.5, n + 1)), so m <= n + 0.5 - u and m + 0.5 <= n + 1 - u, a
+/// double. A tie m = n - 0.5 gives exactly n, as `round` (half away from zero) does.
+/// Converted through i64: a conversion to u64 takes a dozen instructions on x86-64.
+fn round_half_up(m: f64) -> u64 {
+    (m + 0.5) as i64 as u64
+}
+
+/// floor(log10 a) or one less (a > 0 finite), from the binary exponent p of a: a in
+/// [2^p, 2^(p+1)) gives p log10 2 <= log10 a < p log10 2 + 0.302. The floor of p log10 2 is
+/// p 78913 / 2^18 rounded down, exact for every p of an f64 (tested).
+fn decimal_exponent_estimate(a: f64) -> i32 {
+    let bits = a.to_bits();
+    let biased = (bits >> 52) as i32;
+    let p = if biased == 0 {
+        // Subnormal: the mantissa's leading bit gives the exponent.
+        -1011 - bits.leading_zeros() as i32
+    } else {
+        biased - 1023
     };
-    m.round()
+    (p * 78913) >> 18
+}
+
+/// The decimal exponent of a > 0 and its mantissa rounded to exactly seven digits.
+fn seven_digits(a: f64) -> (i32, u64) {
+    let mut e = decimal_exponent_estimate(a);
+    let mut m = round_half_up(scaled(a, 6 - e));
+    // Eight digits: the estimate was one low (a is then below 2 10^e, so one step suffices), or
+    // rounding carried (9999999.5 -> 1000000 at the next exponent).
+    if m >= 10_000_000 {
+        e += 1;
+        m = round_half_up(scaled(a, 6 - e));
+    }
+    (e, m)
+}
+
+/// The two-digit texts of 0 to 99, back to back.
+const DIGIT_PAIRS: [u8; 200] = {
+    let mut pairs = [0u8; 200];
+    let mut i = 0;
+    while i < 100 {
+        pairs[2 * i] = b'0' + (i / 10) as u8;
+        pairs[2 * i + 1] = b'0' + (i % 10) as u8;
+        i += 1;
+    }
+    pairs
+};
+
+/// The text of n < 100 in two digits.
+fn pair(n: u32) -> [u8; 2] {
+    let i = 2 * n as usize;
+    [DIGIT_PAIRS[i], DIGIT_PAIRS[i + 1]]
+}
+
+/// The seven digits of 10^6 <= m < 10^7 in ASCII, in the low seven bytes of a word with the
+/// first digit lowest: `to_le_bytes` writes them in order, and a shift drops leading ones.
+fn ascii_digits(m: u64) -> u64 {
+    let (high, low) = ((m / 10_000) as u32, (m % 10_000) as u32);
+    let pair = |n: u32| u64::from(u16::from_le_bytes(pair(n)));
+    u64::from(b'0' + (high / 100) as u8)
+        | pair(high % 100) << 8
+        | pair(low / 100) << 24
+        | pair(low % 100) << 40
+}
+
+/// The number of `digits` (of [`ascii_digits`]) without the trailing zeros: with each `0`
+/// turned into a zero byte, the zero bytes at the top of the word.
+fn significant_digits(digits: u64) -> usize {
+    let zeros_cleared = digits ^ 0x0030_3030_3030_3030;
+    8 - (zeros_cleared.leading_zeros() / 8) as usize
 }
 
 /// [`general`] appended to `out`.
@@ -36,62 +112,51 @@ pub fn write_general(out: &mut Vec<u8>, x: f64) {
         return;
     }
     if !x.is_finite() {
-        out.extend_from_slice(format!("{x}").as_bytes());
+        write_non_finite(out, x);
         return;
     }
-    let a = x.abs();
-    // The decimal exponent and a mantissa of exactly seven digits (log10 may be one off near
-    // powers of ten, and rounding may carry into an eighth digit).
-    let mut e = a.log10().floor() as i32;
-    let mut m = scaled(a, 6 - e);
-    if m >= 1e7 {
-        e += 1;
-        m = scaled(a, 6 - e);
-    } else if m < 1e6 {
-        e -= 1;
-        m = scaled(a, 6 - e);
-        if m >= 1e7 {
-            e += 1;
-            m = 1e6;
-        }
-    }
-    let mut digits = [0u8; 7];
-    let mut v = m as u64;
-    for d in digits.iter_mut().rev() {
-        *d = b'0' + (v % 10) as u8;
-        v /= 10;
-    }
-    // Built on the stack and appended once: a run writes about a million numbers.
+    let (e, m) = seven_digits(x.abs());
+    let digits = ascii_digits(m);
+    // The digits from the `from`th on, and bytes to be cut.
+    let eight = |from: usize| (digits >> (8 * from)).to_le_bytes();
     let mut text = Text::default();
     if x < 0.0 {
         text.push(b'-');
     }
     if (-4..7).contains(&e) {
         // The decimal form without trailing zeros after the point (nor a bare point).
-        let significant = 7 - digits.iter().rev().take_while(|&&d| d == b'0').count();
+        let significant = significant_digits(digits);
         if e >= 0 {
             let whole = (e + 1) as usize;
-            text.extend(&digits[..whole]);
+            text.put(eight(0), whole);
             if significant > whole {
                 text.push(b'.');
-                text.extend(&digits[whole..significant]);
+                text.put(eight(whole), significant - whole);
             }
         } else {
-            text.extend(b"0.");
-            text.extend(&[b'0'; 4][..(-e - 1) as usize]);
-            text.extend(&digits[..significant]);
+            text.put(*b"0.000000", 2 + (-e - 1) as usize);
+            text.put(eight(0), significant);
         }
     } else {
-        text.push(digits[0]);
+        text.push(digits as u8);
         text.push(b'.');
-        text.extend(&digits[1..]);
+        text.put(eight(1), 6);
         text.push(b'e');
         text.exponent(e);
     }
-    out.extend_from_slice(text.as_slice());
+    text.append_to(out);
 }
 
-/// A number's text, at most 15 bytes (`-1.234567e-308`).
+/// std's text: rare, and kept out of [`write_general`], whose frame it would enlarge.
+#[cold]
+#[inline(never)]
+fn write_non_finite(out: &mut Vec<u8>, x: f64) {
+    out.extend_from_slice(format!("{x}").as_bytes());
+}
+
+/// A number's text, at most 15 bytes (`-1.234567e-308`), built on the stack with writes of
+/// fixed sizes: a run writes about a million numbers, and a copy of a variable length is a
+/// call of `memcpy`.
 #[derive(Default)]
 struct Text {
     bytes: [u8; 16],
@@ -103,9 +168,10 @@ impl Text {
         self.bytes[self.len] = b;
         self.len += 1;
     }
-    fn extend(&mut self, bytes: &[u8]) {
-        self.bytes[self.len..self.len + bytes.len()].copy_from_slice(bytes);
-        self.len += bytes.len();
+    /// Writes all of `bytes` but keeps only the first `keep`.
+    fn put<const N: usize>(&mut self, bytes: [u8; N], keep: usize) {
+        self.bytes[self.len..self.len + N].copy_from_slice(&bytes);
+        self.len += keep;
     }
     /// A decimal exponent as `{}` prints it (`-5`, `12`, `-308`).
     fn exponent(&mut self, e: i32) {
@@ -113,22 +179,30 @@ impl Text {
             self.push(b'-');
         }
         let magnitude = e.unsigned_abs();
-        let digits = [magnitude / 100, magnitude / 10 % 10, magnitude % 10].map(|d| b'0' + d as u8);
-        let first = match magnitude {
-            100.. => 0,
-            10..=99 => 1,
-            _ => 2,
-        };
-        self.extend(&digits[first..]);
+        if magnitude < 10 {
+            self.push(b'0' + magnitude as u8);
+        } else {
+            if magnitude >= 100 {
+                self.push(b'0' + (magnitude / 100) as u8);
+            }
+            self.put(pair(magnitude % 100), 2);
+        }
     }
+    #[cfg(test)]
     fn as_slice(&self) -> &[u8] {
         &self.bytes[..self.len]
+    }
+    /// Appends the text to `out`, copying the whole buffer (a fixed size) and cutting it.
+    fn append_to(&self, out: &mut Vec<u8>) {
+        let end = out.len() + self.len;
+        out.extend_from_slice(&self.bytes);
+        out.truncate(end);
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{Text, general};
+    use super::{Text, decimal_exponent_estimate, general};
 
     #[test]
     fn exponents_print_as_std_prints_them() {
@@ -205,6 +279,128 @@ mod tests {
         for x in [0.3333333333, 98765.4321, -7.1e-3, 4.4e9] {
             let back: f64 = general(x).parse().unwrap();
             assert!((back / x - 1.0).abs() < 5e-7, "{x}");
+        }
+    }
+
+    /// The estimate is floor(p log10 2) for every binary exponent p of an f64, at both ends of
+    /// each binade, and floor(log10 a) is it or one more (f64 arithmetic is exact enough here:
+    /// p log10 2 comes no closer to an integer than 4e-4 but at p = 0).
+    #[test]
+    fn decimal_exponent_from_the_binary_exponent() {
+        for p in -1074..=1023 {
+            let low = if p < -1022 {
+                f64::from_bits(1 << (p + 1074))
+            } else {
+                f64::from_bits(((p + 1023) as u64) << 52)
+            };
+            let high = f64::from_bits((low * 2.0).to_bits() - 1);
+            let expected = (p as f64 * std::f64::consts::LOG10_2).floor() as i32;
+            for a in [low, high] {
+                let e = decimal_exponent_estimate(a);
+                assert_eq!(e, expected, "2^{p}: {a:e}");
+                let exact = a.log10().floor() as i32;
+                assert!(exact == e || exact == e + 1, "{a:e}: {e} vs {exact}");
+            }
+        }
+    }
+
+    /// The documented text of seven digits `d` (no point) times 10^e.
+    fn documented(d: &str, e: i32) -> String {
+        if (-4..7).contains(&e) {
+            let text = if e >= 0 {
+                let whole = (e + 1) as usize;
+                format!("{}.{}", &d[..whole], &d[whole..])
+            } else {
+                format!("0.{}{d}", "0".repeat((-e - 1) as usize))
+            };
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            format!("{}.{}e{e}", &d[..1], &d[1..])
+        }
+    }
+
+    /// Seven-digit decimals of every normal exponent read back as they were written.
+    #[test]
+    fn seven_digit_decimals_round_trip_at_every_exponent() {
+        let mut state = 987654321u64;
+        for e in -307..=308 {
+            for _ in 0..40 {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                // Below 1.797693e308 at the top.
+                let span = if e == 308 { 797_693 } else { 9_000_000 };
+                let m = 1_000_000 + (state >> 33) % span;
+                let x: f64 = format!("{m}e{}", e - 6).parse().unwrap();
+                assert_eq!(general(x), documented(&m.to_string(), e), "{m}e{}", e - 6);
+                assert_eq!(general(-x), format!("-{}", documented(&m.to_string(), e)));
+            }
+        }
+    }
+
+    /// Powers of ten, the doubles just below them (which round up to them) and the largest
+    /// seven-digit value below them.
+    #[test]
+    fn powers_of_ten_and_just_below() {
+        for e in -307..=308 {
+            let power: f64 = format!("1e{e}").parse().unwrap();
+            let below = f64::from_bits(power.to_bits() - 1);
+            assert_eq!(general(power), documented("1000000", e), "1e{e}");
+            assert_eq!(general(below), documented("1000000", e), "below 1e{e}");
+            let nines: f64 = format!("9.999999e{}", e - 1).parse().unwrap();
+            assert_eq!(
+                general(nines),
+                documented("9999999", e - 1),
+                "9.999999e{}",
+                e - 1
+            );
+        }
+    }
+
+    /// Rounding that carries into an eighth digit moves to the next exponent, and the form
+    /// follows the rounded value; ties (exact in binary here) round away from zero.
+    #[test]
+    fn rounding_carries_and_ties() {
+        for (x, text) in [
+            (9999999.5, "1.000000e7"),
+            (-9999999.5, "-1.000000e7"),
+            (9999999.49, "9999999"),
+            (1234567.5, "1234568"),
+            (8388606.5, "8388607"),
+            (999999.96, "1000000"),
+            (0.99999996, "1"),
+            (0.000099999996, "0.0001"),
+            (0.000099999994, "9.999999e-5"),
+            (9.9999996e26, "1.000000e27"),
+            (9.9999996e-300, "1.000000e-299"),
+        ] {
+            assert_eq!(general(x), text, "{x:e}");
+        }
+    }
+
+    /// The extremes of f64: subnormals (scaled in two steps), the smallest normal, the
+    /// largest; std's text for the non-finite.
+    #[test]
+    fn extremes() {
+        for (x, text) in [
+            (5e-324, "4.940656e-324"),
+            (-5e-324, "-4.940656e-324"),
+            (f64::MIN_POSITIVE, "2.225074e-308"),
+            (f64::MAX, "1.797693e308"),
+            (f64::MIN, "-1.797693e308"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+            (f64::NAN, "NaN"),
+        ] {
+            assert_eq!(general(x), text, "{x:e}");
+        }
+        // Subnormals read back within half a unit of their seventh digit or of their last bit.
+        for bits in [1u64, 3, 1000, 123_456_789, 1 << 40, (1 << 52) - 1] {
+            let x = f64::from_bits(bits);
+            let back: f64 = general(x).parse().unwrap();
+            let tolerance = (5e-7 * x).max(0.5 * 5e-324);
+            assert!((back - x).abs() <= tolerance, "{x:e}: {}", general(x));
+            assert_eq!(general(x), format!("{x:.6e}"), "{x:e}");
         }
     }
 }
