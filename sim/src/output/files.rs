@@ -1,6 +1,6 @@
 //! The files of one bogie's run: `wheels.csv`, `bodies.csv` (streamed), `summary.json`.
 
-use super::format::{general, write_general};
+use super::format::write_general;
 use super::summary::{SummaryBuilder, SummarySetup};
 use super::{temporary_path, write_atomically};
 use crate::run::Sink;
@@ -22,8 +22,10 @@ pub struct ResultFiles {
     bodies: BufWriter<File>,
     wheel_names: Vec<&'static str>,
     body_names: Vec<&'static str>,
-    /// One row being formatted (reused: a run writes tens of thousands).
-    line: Vec<u8>,
+    /// The rows of one sample being formatted, and its time's text (reused: a run writes tens
+    /// of thousands).
+    rows: Vec<u8>,
+    time: Vec<u8>,
     pub summary: SummaryBuilder,
 }
 
@@ -42,13 +44,16 @@ impl ResultFiles {
             bodies: open("bodies.csv", BODIES_HEADER)?,
             wheel_names: vehicle.wheels.iter().map(|w| w.layout.name).collect(),
             body_names: vehicle.bodies.iter().map(|b| b.layout.name).collect(),
-            line: Vec::with_capacity(512),
+            rows: Vec::with_capacity(2048),
+            time: Vec::with_capacity(16),
             summary: SummaryBuilder::new(SummarySetup::of(scenario, vehicle)),
         })
     }
 
     fn write(&mut self, s: &Sample) -> io::Result<()> {
-        let t = general(s.t);
+        self.time.clear();
+        write_general(&mut self.time, s.t);
+        self.rows.clear();
         for (name, w) in self.wheel_names.iter().zip(&s.wheels) {
             let values = [
                 w.fx_tread,
@@ -68,19 +73,16 @@ impl ResultFiles {
                 w.y_lateral,
                 w.q_vertical,
             ];
-            write_row(&mut self.wheels, &mut self.line, &t, name, &values)?;
+            write_row(&mut self.rows, &self.time, name, &values);
         }
+        self.wheels.write_all(&self.rows)?;
+        self.rows.clear();
         for (name, b) in self.body_names.iter().zip(&s.bodies) {
             let [x, y, z] = b.position;
-            write_row(
-                &mut self.bodies,
-                &mut self.line,
-                &t,
-                name,
-                &[x, y, z, b.roll, b.pitch, b.yaw],
-            )?;
+            let values = [x, y, z, b.roll, b.pitch, b.yaw];
+            write_row(&mut self.rows, &self.time, name, &values);
         }
-        Ok(())
+        self.bodies.write_all(&self.rows)
     }
 
     /// Completes the folder: flushes and renames the CSVs, writes `summary.json`.
@@ -98,23 +100,16 @@ impl ResultFiles {
     }
 }
 
-fn write_row(
-    w: &mut impl Write,
-    line: &mut Vec<u8>,
-    t: &str,
-    name: &str,
-    values: &[f64],
-) -> io::Result<()> {
-    line.clear();
-    line.extend_from_slice(t.as_bytes());
-    line.push(b',');
-    line.extend_from_slice(name.as_bytes());
+/// Appends the CSV row `t,name,values...` to `rows`.
+fn write_row(rows: &mut Vec<u8>, t: &[u8], name: &str, values: &[f64]) {
+    rows.extend_from_slice(t);
+    rows.push(b',');
+    rows.extend_from_slice(name.as_bytes());
     for v in values {
-        line.push(b',');
-        write_general(line, *v);
+        rows.push(b',');
+        write_general(rows, *v);
     }
-    line.push(b'\n');
-    w.write_all(line)
+    rows.push(b'\n');
 }
 
 impl Sink for ResultFiles {
