@@ -282,8 +282,8 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
     let axle = |a: usize| {
         let l = &b.axles[a];
         let mut force = l.force.json();
-        force.insert("peak_2m".into(), json!(l.mean_2m.extreme.map(|e| e.0)));
-        force.insert("peak_2m_t".into(), json!(l.mean_2m.extreme.map(|e| e.1)));
+        force.insert("peak_2m".into(), json!(l.mean_2m.extreme().map(|e| e.0)));
+        force.insert("peak_2m_t".into(), json!(l.mean_2m.extreme().map(|e| e.1)));
         let load = static_loads.map(|s| s[a]);
         json!({
             "track_shifting": force,
@@ -312,8 +312,8 @@ fn y_over_q_json(a: &PeakAndSteady, mean: &SlidingMean) -> Value {
     json!({
         "max": a.max.map(|m| m.0),
         "max_t": a.max.map(|m| m.1),
-        "max_2m": mean.extreme.map(|e| e.0),
-        "max_2m_t": mean.extreme.map(|e| e.1),
+        "max_2m": mean.extreme().map(|e| e.0),
+        "max_2m_t": mean.extreme().map(|e| e.1),
         "exceeds_nadal": mean.exceeded(),
         "exceedances": windows(&mean.exceedances),
     })
