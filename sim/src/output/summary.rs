@@ -12,8 +12,9 @@ use serde_json::{Map, Value, json};
 pub type Reader = fn(&WheelSample) -> f64;
 
 /// The per-wheel quantities the summary reports a peak and a steady value of, by their
-/// wheels.csv column names (`t_gamma_flange` has no column).
-pub const QUANTITIES: &[(&str, Reader)] = &[
+/// wheels.csv column names (`t_gamma_flange` has no column). An array, not a slice: its loops
+/// unroll and the readers inline.
+pub const QUANTITIES: [(&str, Reader); 14] = [
     ("fx_tread", |w| w.fx_tread),
     ("fy_tread", |w| w.fy_tread),
     ("mz_tread", |w| w.mz_tread),
@@ -145,7 +146,7 @@ pub struct SummaryBuilder {
     /// Samples at or after this time count as steady.
     steady_from: f64,
     /// [wheel][quantity], in [`QUANTITIES`] order.
-    pub wheels: Vec<Vec<PeakAndSteady>>,
+    pub wheels: Vec<[PeakAndSteady; QUANTITIES.len()]>,
     /// Per wheel, Y/Q over 2 m against Nadal's limit.
     pub y_over_q_2m: Vec<SlidingMean>,
     /// Left and right rail: sum of Y of the wheels on it (positive outwards).
@@ -165,7 +166,7 @@ impl SummaryBuilder {
         };
         SummaryBuilder {
             steady_from: (setup.duration - STEADY_WINDOW).max(0.0),
-            wheels: vec![vec![PeakAndSteady::default(); QUANTITIES.len()]; n],
+            wheels: vec![[PeakAndSteady::default(); QUANTITIES.len()]; n],
             y_over_q_2m: vec![setup.sliding_mean(Some(setup.nadal_limit()), false); n],
             // The axles' limits need their static loads: set at the first sample.
             rails: [PeakAndSteady::default(); 2],
@@ -183,11 +184,12 @@ impl SummaryBuilder {
         // the window's first sample is counted however the step divides it.
         let steady = sample.t >= self.steady_from - 1e-9;
         let t = sample.t;
-        for (i, w) in sample.wheels.iter().enumerate() {
-            for ((_, read), a) in QUANTITIES.iter().zip(self.wheels[i].iter_mut()) {
+        let wheels = sample.wheels.iter().zip(&mut self.wheels);
+        for ((w, accumulators), y_over_q) in wheels.zip(&mut self.y_over_q_2m) {
+            for ((_, read), a) in QUANTITIES.iter().zip(accumulators) {
                 a.add(t, read(w), steady);
             }
-            self.y_over_q_2m[i].add(t, w.y_over_q);
+            y_over_q.add(t, w.y_over_q);
         }
         let (rails, axles) = self.track_loads(&sample.wheels);
         for (load, value) in self.rails.iter_mut().zip(rails) {
