@@ -8,28 +8,37 @@ use crate::track::Side;
 use crate::vehicle::{Sample, WheelSample};
 use serde_json::{Map, Value, json};
 
-/// Reads one quantity of a wheel sample.
-pub type Reader = fn(&WheelSample) -> f64;
-
 /// The per-wheel quantities the summary reports a peak and a steady value of, by their
-/// wheels.csv column names (`t_gamma_flange` has no column). An array, not a slice: its loops
-/// unroll and the readers inline.
-pub const QUANTITIES: [(&str, Reader); 14] = [
-    ("fx_tread", |w| w.fx_tread),
-    ("fy_tread", |w| w.fy_tread),
-    ("mz_tread", |w| w.mz_tread),
-    ("n_tread", |w| w.n_tread),
-    ("n_flange", |w| w.n_flange),
-    ("t_flange", |w| w.t_flange),
-    ("n_groove", |w| w.n_groove),
-    ("attack_angle", |w| w.attack_angle),
-    ("y_rel", |w| w.y_rel),
-    ("y_lateral", |w| w.y_lateral),
-    ("q_vertical", |w| w.q_vertical),
-    ("y_over_q", |w| w.y_over_q),
-    ("t_gamma", |w| w.t_gamma),
-    ("t_gamma_flange", |w| w.t_gamma_flange),
-];
+/// wheels.csv column names (`t_gamma_flange` has no column), and [`readings`] of them: the
+/// names are the fields of [`WheelSample`], so the two cannot drift apart.
+macro_rules! quantities {
+    ($($field:ident),* $(,)?) => {
+        pub const QUANTITIES: [&str; [$(stringify!($field)),*].len()] = [$(stringify!($field)),*];
+
+        /// A wheel sample's values of [`QUANTITIES`], in their order: plain field reads (a
+        /// table of readers cost an indirect call each, 56 a sample).
+        fn readings(w: &WheelSample) -> [f64; QUANTITIES.len()] {
+            [$(w.$field),*]
+        }
+    };
+}
+
+quantities!(
+    fx_tread,
+    fy_tread,
+    mz_tread,
+    n_tread,
+    n_flange,
+    t_flange,
+    n_groove,
+    attack_angle,
+    y_rel,
+    y_lateral,
+    q_vertical,
+    y_over_q,
+    t_gamma,
+    t_gamma_flange,
+);
 
 /// The steady value is the mean over this last part of the run (s).
 pub const STEADY_WINDOW: f64 = 2.0;
@@ -42,8 +51,7 @@ pub struct PeakAndSteady {
     pub peak_t: f64,
     /// The largest value and its time (`None` before the first sample).
     pub max: Option<(f64, f64)>,
-    /// Mean over the steady window (`None` if the run ended before it).
-    pub steady: Option<f64>,
+    /// Sum and count of the values in the steady window.
     sum: f64,
     count: usize,
 }
@@ -60,15 +68,20 @@ impl PeakAndSteady {
         if steady {
             self.sum += value;
             self.count += 1;
-            self.steady = Some(self.sum / self.count as f64);
         }
+    }
+
+    /// Mean over the steady window (`None` if the run ended before it): divided when read, not
+    /// at every sample.
+    pub fn steady(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.sum / self.count as f64)
     }
 
     fn json(&self) -> Map<String, Value> {
         let mut m = Map::new();
         m.insert("peak".into(), json!(self.peak));
         m.insert("peak_t".into(), json!(self.peak_t));
-        m.insert("steady".into(), json!(self.steady));
+        m.insert("steady".into(), json!(self.steady()));
         m
     }
 }
@@ -186,8 +199,8 @@ impl SummaryBuilder {
         let t = sample.t;
         let wheels = sample.wheels.iter().zip(&mut self.wheels);
         for ((w, accumulators), y_over_q) in wheels.zip(&mut self.y_over_q_2m) {
-            for ((_, read), a) in QUANTITIES.iter().zip(accumulators) {
-                a.add(t, read(w), steady);
+            for (value, a) in readings(w).into_iter().zip(accumulators) {
+                a.add(t, value, steady);
             }
             y_over_q.add(t, w.y_over_q);
         }
@@ -242,19 +255,19 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
     let mut wheels = Map::new();
     for (i, &(name, _, radius)) in setup.wheels.iter().enumerate() {
         let mut entry = Map::new();
-        for ((quantity, _), a) in QUANTITIES.iter().zip(&b.wheels[i]) {
+        for (quantity, a) in QUANTITIES.iter().zip(&b.wheels[i]) {
             entry.insert(quantity.to_string(), Value::Object(a.json()));
         }
         let quantity =
-            |name: &str| &b.wheels[i][QUANTITIES.iter().position(|q| q.0 == name).unwrap_or(0)];
+            |name: &str| &b.wheels[i][QUANTITIES.iter().position(|&q| q == name).unwrap_or(0)];
         add_to(
             &mut entry,
             "y_over_q",
             y_over_q_json(quantity("y_over_q"), &b.y_over_q_2m[i]),
         );
         let share = match (
-            quantity("t_gamma").steady,
-            quantity("t_gamma_flange").steady,
+            quantity("t_gamma").steady(),
+            quantity("t_gamma_flange").steady(),
         ) {
             (Some(total), Some(flange)) if total > 0.0 => json!(flange / total),
             _ => Value::Null,
@@ -444,7 +457,7 @@ mod tests {
     }
 
     fn index(name: &str) -> usize {
-        QUANTITIES.iter().position(|q| q.0 == name).unwrap()
+        QUANTITIES.iter().position(|&q| q == name).unwrap()
     }
 
     #[test]
@@ -464,9 +477,9 @@ mod tests {
         let fy = b.wheels[0][index("fy_tread")];
         assert_eq!((fy.peak, fy.peak_t), (-9.0, 1.0));
         assert_eq!(fy.max, Some((8.0, 4.0)));
-        assert_eq!(fy.steady, Some(6.0)); // mean of t = 2, 3, 4
+        assert_eq!(fy.steady(), Some(6.0)); // mean of t = 2, 3, 4
         let later = SummaryBuilder::new(setup(10.0, vec![("fl", Side::Left, 0.32)]));
-        assert_eq!(later.wheels[0][1].steady, None);
+        assert_eq!(later.wheels[0][1].steady(), None);
     }
 
     /// Four wheels of a left curve with Y (kN) fl 8, fr 30, rl 12, rr -2: left rail 20, right 28;
