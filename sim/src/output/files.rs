@@ -1,6 +1,6 @@
 //! The files of one bogie's run: `wheels.csv`, `bodies.csv` (streamed), `summary.json`.
 
-use super::format::write_general;
+use super::format::{Rows, write_general};
 use super::summary::{SummaryBuilder, SummarySetup};
 use super::{temporary_path, write_atomically};
 use crate::run::Sink;
@@ -24,7 +24,7 @@ pub struct ResultFiles {
     body_names: Vec<&'static str>,
     /// The rows of one sample being formatted, and its time's text (reused: a run writes tens
     /// of thousands).
-    rows: Vec<u8>,
+    rows: Rows,
     time: Vec<u8>,
     pub summary: SummaryBuilder,
 }
@@ -44,7 +44,7 @@ impl ResultFiles {
             bodies: open("bodies.csv", BODIES_HEADER)?,
             wheel_names: vehicle.wheels.iter().map(|w| w.layout.name).collect(),
             body_names: vehicle.bodies.iter().map(|b| b.layout.name).collect(),
-            rows: Vec::with_capacity(2048),
+            rows: Rows::default(),
             time: Vec::with_capacity(16),
             summary: SummaryBuilder::new(SummarySetup::of(scenario, vehicle)),
         })
@@ -73,16 +73,16 @@ impl ResultFiles {
                 w.y_lateral,
                 w.q_vertical,
             ];
-            write_row(&mut self.rows, &self.time, name, &values);
+            self.rows.row(&self.time, name, &values);
         }
-        self.wheels.write_all(&self.rows)?;
+        self.wheels.write_all(self.rows.as_bytes())?;
         self.rows.clear();
         for (name, b) in self.body_names.iter().zip(&s.bodies) {
             let [x, y, z] = b.position;
             let values = [x, y, z, b.roll, b.pitch, b.yaw];
-            write_row(&mut self.rows, &self.time, name, &values);
+            self.rows.row(&self.time, name, &values);
         }
-        self.bodies.write_all(&self.rows)
+        self.bodies.write_all(self.rows.as_bytes())
     }
 
     /// Completes the folder: flushes and renames the CSVs, writes `summary.json`.
@@ -98,18 +98,6 @@ impl ResultFiles {
         write_atomically(&self.dir.join("summary.json"), text.as_bytes())?;
         Ok(self.dir)
     }
-}
-
-/// Appends the CSV row `t,name,values...` to `rows`.
-fn write_row(rows: &mut Vec<u8>, t: &[u8], name: &str, values: &[f64]) {
-    rows.extend_from_slice(t);
-    rows.push(b',');
-    rows.extend_from_slice(name.as_bytes());
-    for v in values {
-        rows.push(b',');
-        write_general(rows, *v);
-    }
-    rows.push(b'\n');
 }
 
 impl Sink for ResultFiles {

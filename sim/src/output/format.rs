@@ -57,6 +57,7 @@ fn decimal_exponent_estimate(a: f64) -> i32 {
 }
 
 /// The decimal exponent of a > 0 and its mantissa rounded to exactly seven digits.
+#[inline(always)]
 fn seven_digits(a: f64) -> (i32, u64) {
     let mut e = decimal_exponent_estimate(a);
     let mut m = round_half_up(scaled(a, 6 - e));
@@ -107,70 +108,151 @@ fn significant_digits(digits: u64) -> usize {
 
 /// [`general`] appended to `out`.
 pub fn write_general(out: &mut Vec<u8>, x: f64) {
-    if x == 0.0 {
-        out.push(b'0');
-        return;
-    }
-    if !x.is_finite() {
-        write_non_finite(out, x);
-        return;
-    }
-    let (e, m) = seven_digits(x.abs());
-    let digits = ascii_digits(m);
-    // The digits from the `from`th on, and bytes to be cut.
-    let eight = |from: usize| (digits >> (8 * from)).to_le_bytes();
     let mut text = Text::default();
-    if x < 0.0 {
-        text.push(b'-');
-    }
-    if (-4..7).contains(&e) {
-        // The decimal form without trailing zeros after the point (nor a bare point).
-        let significant = significant_digits(digits);
-        if e >= 0 {
-            let whole = (e + 1) as usize;
-            text.put(eight(0), whole);
-            if significant > whole {
-                text.push(b'.');
-                text.put(eight(whole), significant - whole);
-            }
-        } else {
-            text.put(*b"0.000000", 2 + (-e - 1) as usize);
-            text.put(eight(0), significant);
-        }
-    } else {
-        text.push(digits as u8);
-        text.push(b'.');
-        text.put(eight(1), 6);
-        text.push(b'e');
-        text.exponent(e);
-    }
+    text.general(x);
     text.append_to(out);
 }
 
-/// std's text: rare, and kept out of [`write_general`], whose frame it would enlarge.
-#[cold]
-#[inline(never)]
-fn write_non_finite(out: &mut Vec<u8>, x: f64) {
-    out.extend_from_slice(format!("{x}").as_bytes());
-}
-
-/// A number's text, at most 15 bytes (`-1.234567e-308`), built on the stack with writes of
-/// fixed sizes: a run writes about a million numbers, and a copy of a variable length is a
-/// call of `memcpy`.
-#[derive(Default)]
-struct Text {
-    bytes: [u8; 16],
+/// CSV rows being formatted: a buffer kept from row to row and from sample to sample, never
+/// zeroed again (numbers are written in place at fixed sizes, and only the first `len` bytes
+/// are rows), so that a number costs no handling of a vector's length and capacity.
+#[derive(Debug, Default)]
+pub struct Rows {
+    bytes: Vec<u8>,
     len: usize,
 }
 
-impl Text {
+impl Rows {
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Appends the row `first,name,values...` (the values as [`general`] writes them).
+    pub fn row(&mut self, first: &[u8], name: &str, values: &[f64]) {
+        // Room for the row, made once: a number takes at most 16 bytes but writes 24.
+        let longest = first.len() + name.len() + 16 * values.len() + TEXT_CAPACITY + 2;
+        self.make_room(longest);
+        self.text(first);
+        self.text(b",");
+        self.text(name.as_bytes());
+        for &x in values {
+            self.number(x);
+        }
+        self.text(b"\n");
+    }
+
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+
+    fn text(&mut self, text: &[u8]) {
+        self.bytes[self.len..self.len + text.len()].copy_from_slice(text);
+        self.len += text.len();
+    }
+
+    /// `,` and [`general`]`(x)`.
+    fn number(&mut self, x: f64) {
+        let slot = &mut self.bytes[self.len..self.len + TEXT_CAPACITY];
+        let mut text = Text {
+            bytes: <&mut [u8; TEXT_CAPACITY]>::try_from(slot).expect("24 bytes"),
+            len: 0,
+        };
+        text.push(b',');
+        text.general(x);
+        self.len += text.len;
+    }
+
+    fn make_room(&mut self, bytes: usize) {
+        if self.bytes.len() < self.len + bytes {
+            self.bytes.resize(2 * (self.len + bytes), 0);
+        }
+    }
+}
+
+/// std's text of a non-finite number (`NaN` whatever its sign).
+#[cold]
+fn non_finite(x: f64) -> &'static [u8] {
+    match x {
+        f64::INFINITY => b"inf",
+        f64::NEG_INFINITY => b"-inf",
+        _ => b"NaN",
+    }
+}
+
+/// Room of a [`Text`]: 15 bytes of a number, a separator, and the 8 bytes a fixed-size write
+/// may spill past the end.
+const TEXT_CAPACITY: usize = 24;
+
+/// A number's text (at most 15 bytes, `-1.234567e-308`) after a separator, built on the stack
+/// with writes of fixed sizes: a run writes about a million numbers, and a copy of a variable
+/// length is a call of `memcpy`. Its bytes are its own, or a slot of a row (written in place).
+struct Text<B = [u8; TEXT_CAPACITY]> {
+    bytes: B,
+    len: usize,
+}
+
+impl Default for Text {
+    fn default() -> Self {
+        Text {
+            bytes: [0; TEXT_CAPACITY],
+            len: 0,
+        }
+    }
+}
+
+impl<B: AsMut<[u8]>> Text<B> {
+    /// Appends [`general`]`(x)`: inlined into [`Rows::row`]'s loop, where a call would cost a
+    /// tenth of the number's formatting.
+    #[inline(always)]
+    fn general(&mut self, x: f64) {
+        // Sorted by the bits (fewer instructions than comparisons of floats).
+        let magnitude = x.to_bits() & !(1 << 63);
+        if magnitude == 0 {
+            self.push(b'0');
+            return;
+        }
+        if magnitude >= f64::INFINITY.to_bits() {
+            let text = non_finite(x);
+            self.bytes.as_mut()[self.len..self.len + text.len()].copy_from_slice(text);
+            self.len += text.len();
+            return;
+        }
+        let (e, m) = seven_digits(f64::from_bits(magnitude));
+        let digits = ascii_digits(m);
+        // The digits from the `from`th on, and bytes to be cut.
+        let eight = |from: usize| (digits >> (8 * from)).to_le_bytes();
+        if x.is_sign_negative() {
+            self.push(b'-');
+        }
+        if (-4..7).contains(&e) {
+            // The decimal form without trailing zeros after the point (nor a bare point).
+            let significant = significant_digits(digits);
+            if e >= 0 {
+                let whole = (e + 1) as usize;
+                self.put(eight(0), whole);
+                if significant > whole {
+                    self.push(b'.');
+                    self.put(eight(whole), significant - whole);
+                }
+            } else {
+                self.put(*b"0.000000", 2 + (-e - 1) as usize);
+                self.put(eight(0), significant);
+            }
+        } else {
+            self.push(digits as u8);
+            self.push(b'.');
+            self.put(eight(1), 6);
+            self.push(b'e');
+            self.exponent(e);
+        }
+    }
     fn push(&mut self, b: u8) {
-        self.bytes[self.len] = b;
+        self.bytes.as_mut()[self.len] = b;
         self.len += 1;
     }
     /// Writes all of `bytes` but keeps only the first `keep`.
     fn put<const N: usize>(&mut self, bytes: [u8; N], keep: usize) {
-        self.bytes[self.len..self.len + N].copy_from_slice(&bytes);
+        self.bytes.as_mut()[self.len..self.len + N].copy_from_slice(&bytes);
         self.len += keep;
     }
     /// A decimal exponent as `{}` prints it (`-5`, `12`, `-308`).
@@ -188,6 +270,9 @@ impl Text {
             self.put(pair(magnitude % 100), 2);
         }
     }
+}
+
+impl Text {
     #[cfg(test)]
     fn as_slice(&self) -> &[u8] {
         &self.bytes[..self.len]
@@ -202,7 +287,7 @@ impl Text {
 
 #[cfg(test)]
 mod tests {
-    use super::{Text, decimal_exponent_estimate, general};
+    use super::{Rows, Text, decimal_exponent_estimate, general};
 
     #[test]
     fn exponents_print_as_std_prints_them() {
@@ -391,6 +476,7 @@ mod tests {
             (f64::INFINITY, "inf"),
             (f64::NEG_INFINITY, "-inf"),
             (f64::NAN, "NaN"),
+            (-f64::NAN, "NaN"),
         ] {
             assert_eq!(general(x), text, "{x:e}");
         }
@@ -402,5 +488,36 @@ mod tests {
             assert!((back - x).abs() <= tolerance, "{x:e}: {}", general(x));
             assert_eq!(general(x), format!("{x:.6e}"), "{x:e}");
         }
+    }
+
+    /// A row is its first field, its name and each number's text after a comma; rows follow
+    /// one another, and a cleared buffer starts again (longer rows than before grow it).
+    #[test]
+    fn rows_are_the_numbers_after_commas() {
+        let values: Vec<f64> = (0..40)
+            .map(|k| match k % 5 {
+                0 => -1.234567e-308 * (k + 1) as f64,
+                1 => 0.0,
+                2 => f64::INFINITY,
+                3 => 9999999.5 + k as f64,
+                _ => -(k as f64) * 0.00012345678,
+            })
+            .collect();
+        let text = |n: usize| -> String {
+            let numbers: String = values[..n]
+                .iter()
+                .map(|&x| format!(",{}", general(x)))
+                .collect();
+            format!("0.001,fl{numbers}\n")
+        };
+        let mut rows = Rows::default();
+        for n in [0, 1, 16, 17, 40] {
+            rows.row(b"0.001", "fl", &values[..n]);
+        }
+        let all: String = [0, 1, 16, 17, 40].map(text).concat();
+        assert_eq!(std::str::from_utf8(rows.as_bytes()).unwrap(), all);
+        rows.clear();
+        rows.row(b"0.001", "fl", &values[..3]);
+        assert_eq!(std::str::from_utf8(rows.as_bytes()).unwrap(), text(3));
     }
 }
