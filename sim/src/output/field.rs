@@ -141,10 +141,12 @@ impl SlidingMean {
             self.pending = Some(estimate);
         }
         let above = self.limit.is_some_and(|l| self.exceeds(&estimate, l));
-        let start = self.recent[self.recent.len() - self.window].0;
         match (above, self.exceeding, self.exceedances.last_mut()) {
             (true, true, Some(w)) => w.to = t,
-            (true, _, _) => self.exceedances.push(Window { from: start, to: t }),
+            (true, _, _) => {
+                let from = self.recent[self.recent.len() - self.window].0;
+                self.exceedances.push(Window { from, to: t });
+            }
             _ => {}
         }
         self.exceeding = above;
