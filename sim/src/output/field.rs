@@ -112,16 +112,16 @@ impl SlidingMean {
     }
 
     pub fn add(&mut self, t: f64, value: f64) {
+        if self.recent.len() > self.window {
+            self.recent.pop_front();
+        }
         self.recent.push_back((t, value));
         self.sum.add(value);
         self.magnitudes.add(value.abs());
-        if self.recent.len() > self.window {
-            let (_, left) = self.recent[self.recent.len() - 1 - self.window];
+        if let (true, Some(&(_, left))) = (self.recent.len() > self.window, self.recent.front()) {
+            // The sample before the window has just left it.
             self.sum.add(-left);
             self.magnitudes.add(-left.abs());
-        }
-        if self.recent.len() > self.window + 1 {
-            self.recent.pop_front();
         }
         if self.recent.len() < self.window {
             return;
