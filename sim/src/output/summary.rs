@@ -49,8 +49,6 @@ pub struct PeakAndSteady {
     /// The value of largest magnitude (signed), and its time.
     pub peak: f64,
     pub peak_t: f64,
-    /// The largest value and its time (`None` before the first sample).
-    pub max: Option<(f64, f64)>,
     /// Sum and count of the values in the steady window.
     sum: f64,
     count: usize,
@@ -61,9 +59,6 @@ impl PeakAndSteady {
         if value.abs() > self.peak.abs() {
             self.peak = value;
             self.peak_t = t;
-        }
-        if self.max.is_none_or(|(m, _)| value > m) {
-            self.max = Some((value, t));
         }
         if steady {
             self.sum += value;
@@ -160,6 +155,9 @@ pub struct SummaryBuilder {
     steady_from: f64,
     /// [wheel][quantity], in [`QUANTITIES`] order.
     pub wheels: Vec<[PeakAndSteady; QUANTITIES.len()]>,
+    /// Per wheel, the largest Y/Q and its time (`None` before the first sample): of Y/Q only,
+    /// the one quantity whose signed maximum is reported.
+    pub y_over_q_max: Vec<Option<(f64, f64)>>,
     /// Per wheel, Y/Q over 2 m against Nadal's limit.
     pub y_over_q_2m: Vec<SlidingMean>,
     /// Left and right rail: sum of Y of the wheels on it (positive outwards).
@@ -180,6 +178,7 @@ impl SummaryBuilder {
         SummaryBuilder {
             steady_from: (setup.duration - STEADY_WINDOW).max(0.0),
             wheels: vec![[PeakAndSteady::default(); QUANTITIES.len()]; n],
+            y_over_q_max: vec![None; n],
             y_over_q_2m: vec![setup.sliding_mean(Some(setup.nadal_limit()), false); n],
             // The axles' limits need their static loads: set at the first sample.
             rails: [PeakAndSteady::default(); 2],
@@ -198,11 +197,15 @@ impl SummaryBuilder {
         let steady = sample.t >= self.steady_from - 1e-9;
         let t = sample.t;
         let wheels = sample.wheels.iter().zip(&mut self.wheels);
-        for ((w, accumulators), y_over_q) in wheels.zip(&mut self.y_over_q_2m) {
+        let y_over_q = self.y_over_q_max.iter_mut().zip(&mut self.y_over_q_2m);
+        for ((w, accumulators), (max, mean_2m)) in wheels.zip(y_over_q) {
             for (value, a) in readings(w).into_iter().zip(accumulators) {
                 a.add(t, value, steady);
             }
-            y_over_q.add(t, w.y_over_q);
+            if max.is_none_or(|(m, _)| w.y_over_q > m) {
+                *max = Some((w.y_over_q, t));
+            }
+            mean_2m.add(t, w.y_over_q);
         }
         let (rails, axles) = self.track_loads(&sample.wheels);
         for (load, value) in self.rails.iter_mut().zip(rails) {
@@ -263,7 +266,7 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
         add_to(
             &mut entry,
             "y_over_q",
-            y_over_q_json(quantity("y_over_q"), &b.y_over_q_2m[i]),
+            y_over_q_json(b.y_over_q_max[i], &b.y_over_q_2m[i]),
         );
         let share = match (
             quantity("t_gamma").steady(),
@@ -323,10 +326,10 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
     })
 }
 
-fn y_over_q_json(a: &PeakAndSteady, mean: &SlidingMean) -> Value {
+fn y_over_q_json(max: Option<(f64, f64)>, mean: &SlidingMean) -> Value {
     json!({
-        "max": a.max.map(|m| m.0),
-        "max_t": a.max.map(|m| m.1),
+        "max": max.map(|m| m.0),
+        "max_t": max.map(|m| m.1),
         "max_2m": mean.extreme().map(|e| e.0),
         "max_2m_t": mean.extreme().map(|e| e.1),
         "exceeds_nadal": mean.exceeded(),
@@ -466,6 +469,7 @@ mod tests {
         for (t, fy) in [(0.0, 1.0), (1.0, -9.0), (2.0, 4.0), (3.0, 6.0), (4.0, 8.0)] {
             let wheel = WheelSample {
                 fy_tread: fy,
+                y_over_q: fy / 10.0,
                 ..Default::default()
             };
             b.add(&Sample {
@@ -476,7 +480,10 @@ mod tests {
         }
         let fy = b.wheels[0][index("fy_tread")];
         assert_eq!((fy.peak, fy.peak_t), (-9.0, 1.0));
-        assert_eq!(fy.max, Some((8.0, 4.0)));
+        // Of Y/Q also the largest value, signed.
+        assert_eq!(b.y_over_q_max[0], Some((0.8, 4.0)));
+        let y_over_q = b.wheels[0][index("y_over_q")];
+        assert_eq!((y_over_q.peak, y_over_q.peak_t), (-0.9, 1.0));
         assert_eq!(fy.steady(), Some(6.0)); // mean of t = 2, 3, 4
         let later = SummaryBuilder::new(setup(10.0, vec![("fl", Side::Left, 0.32)]));
         assert_eq!(later.wheels[0][1].steady(), None);
