@@ -61,8 +61,9 @@ fn decimal_exponent_estimate(a: f64) -> i32 {
 fn seven_digits(a: f64) -> (i32, u64) {
     let mut e = decimal_exponent_estimate(a);
     let mut m = round_half_up(scaled(a, 6 - e));
-    // Eight digits: the estimate was one low (a is then below 2 10^e, so one step suffices), or
-    // rounding carried (9999999.5 -> 1000000 at the next exponent).
+    // Eight digits: the estimate was one low (a power of ten lies between 2^p and a, so a is
+    // below twice it and one step up suffices), or rounding carried (9999999.5 -> 1000000 at
+    // the next exponent).
     if m >= 10_000_000 {
         e += 1;
         m = round_half_up(scaled(a, 6 - e));
