@@ -8,27 +8,37 @@ use crate::track::Side;
 use crate::vehicle::{Sample, WheelSample};
 use serde_json::{Map, Value, json};
 
-/// Reads one quantity of a wheel sample.
-pub type Reader = fn(&WheelSample) -> f64;
-
 /// The per-wheel quantities the summary reports a peak and a steady value of, by their
-/// wheels.csv column names (`t_gamma_flange` has no column).
-pub const QUANTITIES: &[(&str, Reader)] = &[
-    ("fx_tread", |w| w.fx_tread),
-    ("fy_tread", |w| w.fy_tread),
-    ("mz_tread", |w| w.mz_tread),
-    ("n_tread", |w| w.n_tread),
-    ("n_flange", |w| w.n_flange),
-    ("t_flange", |w| w.t_flange),
-    ("n_groove", |w| w.n_groove),
-    ("attack_angle", |w| w.attack_angle),
-    ("y_rel", |w| w.y_rel),
-    ("y_lateral", |w| w.y_lateral),
-    ("q_vertical", |w| w.q_vertical),
-    ("y_over_q", |w| w.y_over_q),
-    ("t_gamma", |w| w.t_gamma),
-    ("t_gamma_flange", |w| w.t_gamma_flange),
-];
+/// wheels.csv column names (`t_gamma_flange` has no column), and [`readings`] of them: the
+/// names are the fields of [`WheelSample`], so the two cannot drift apart.
+macro_rules! quantities {
+    ($($field:ident),* $(,)?) => {
+        pub const QUANTITIES: [&str; [$(stringify!($field)),*].len()] = [$(stringify!($field)),*];
+
+        /// A wheel sample's values of [`QUANTITIES`], in their order: plain field reads (a
+        /// table of readers cost an indirect call each, 56 a sample).
+        fn readings(w: &WheelSample) -> [f64; QUANTITIES.len()] {
+            [$(w.$field),*]
+        }
+    };
+}
+
+quantities!(
+    fx_tread,
+    fy_tread,
+    mz_tread,
+    n_tread,
+    n_flange,
+    t_flange,
+    n_groove,
+    attack_angle,
+    y_rel,
+    y_lateral,
+    q_vertical,
+    y_over_q,
+    t_gamma,
+    t_gamma_flange,
+);
 
 /// The steady value is the mean over this last part of the run (s).
 pub const STEADY_WINDOW: f64 = 2.0;
@@ -39,10 +49,7 @@ pub struct PeakAndSteady {
     /// The value of largest magnitude (signed), and its time.
     pub peak: f64,
     pub peak_t: f64,
-    /// The largest value and its time (`None` before the first sample).
-    pub max: Option<(f64, f64)>,
-    /// Mean over the steady window (`None` if the run ended before it).
-    pub steady: Option<f64>,
+    /// Sum and count of the values in the steady window.
     sum: f64,
     count: usize,
 }
@@ -53,21 +60,23 @@ impl PeakAndSteady {
             self.peak = value;
             self.peak_t = t;
         }
-        if self.max.is_none_or(|(m, _)| value > m) {
-            self.max = Some((value, t));
-        }
         if steady {
             self.sum += value;
             self.count += 1;
-            self.steady = Some(self.sum / self.count as f64);
         }
+    }
+
+    /// Mean over the steady window (`None` if the run ended before it): divided when read, not
+    /// at every sample.
+    pub fn steady(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.sum / self.count as f64)
     }
 
     fn json(&self) -> Map<String, Value> {
         let mut m = Map::new();
         m.insert("peak".into(), json!(self.peak));
         m.insert("peak_t".into(), json!(self.peak_t));
-        m.insert("steady".into(), json!(self.steady));
+        m.insert("steady".into(), json!(self.steady()));
         m
     }
 }
@@ -145,7 +154,10 @@ pub struct SummaryBuilder {
     /// Samples at or after this time count as steady.
     steady_from: f64,
     /// [wheel][quantity], in [`QUANTITIES`] order.
-    pub wheels: Vec<Vec<PeakAndSteady>>,
+    pub wheels: Vec<[PeakAndSteady; QUANTITIES.len()]>,
+    /// Per wheel, the largest Y/Q and its time (`None` before the first sample): of Y/Q only,
+    /// the one quantity whose signed maximum is reported.
+    pub y_over_q_max: Vec<Option<(f64, f64)>>,
     /// Per wheel, Y/Q over 2 m against Nadal's limit.
     pub y_over_q_2m: Vec<SlidingMean>,
     /// Left and right rail: sum of Y of the wheels on it (positive outwards).
@@ -165,7 +177,8 @@ impl SummaryBuilder {
         };
         SummaryBuilder {
             steady_from: (setup.duration - STEADY_WINDOW).max(0.0),
-            wheels: vec![vec![PeakAndSteady::default(); QUANTITIES.len()]; n],
+            wheels: vec![[PeakAndSteady::default(); QUANTITIES.len()]; n],
+            y_over_q_max: vec![None; n],
             y_over_q_2m: vec![setup.sliding_mean(Some(setup.nadal_limit()), false); n],
             // The axles' limits need their static loads: set at the first sample.
             rails: [PeakAndSteady::default(); 2],
@@ -183,11 +196,16 @@ impl SummaryBuilder {
         // the window's first sample is counted however the step divides it.
         let steady = sample.t >= self.steady_from - 1e-9;
         let t = sample.t;
-        for (i, w) in sample.wheels.iter().enumerate() {
-            for ((_, read), a) in QUANTITIES.iter().zip(self.wheels[i].iter_mut()) {
-                a.add(t, read(w), steady);
+        let wheels = sample.wheels.iter().zip(&mut self.wheels);
+        let y_over_q = self.y_over_q_max.iter_mut().zip(&mut self.y_over_q_2m);
+        for ((w, accumulators), (max, mean_2m)) in wheels.zip(y_over_q) {
+            for (value, a) in readings(w).into_iter().zip(accumulators) {
+                a.add(t, value, steady);
             }
-            self.y_over_q_2m[i].add(t, w.y_over_q);
+            if max.is_none_or(|(m, _)| w.y_over_q > m) {
+                *max = Some((w.y_over_q, t));
+            }
+            mean_2m.add(t, w.y_over_q);
         }
         let (rails, axles) = self.track_loads(&sample.wheels);
         for (load, value) in self.rails.iter_mut().zip(rails) {
@@ -240,19 +258,19 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
     let mut wheels = Map::new();
     for (i, &(name, _, radius)) in setup.wheels.iter().enumerate() {
         let mut entry = Map::new();
-        for ((quantity, _), a) in QUANTITIES.iter().zip(&b.wheels[i]) {
+        for (quantity, a) in QUANTITIES.iter().zip(&b.wheels[i]) {
             entry.insert(quantity.to_string(), Value::Object(a.json()));
         }
         let quantity =
-            |name: &str| &b.wheels[i][QUANTITIES.iter().position(|q| q.0 == name).unwrap_or(0)];
+            |name: &str| &b.wheels[i][QUANTITIES.iter().position(|&q| q == name).unwrap_or(0)];
         add_to(
             &mut entry,
             "y_over_q",
-            y_over_q_json(quantity("y_over_q"), &b.y_over_q_2m[i]),
+            y_over_q_json(b.y_over_q_max[i], &b.y_over_q_2m[i]),
         );
         let share = match (
-            quantity("t_gamma").steady,
-            quantity("t_gamma_flange").steady,
+            quantity("t_gamma").steady(),
+            quantity("t_gamma_flange").steady(),
         ) {
             (Some(total), Some(flange)) if total > 0.0 => json!(flange / total),
             _ => Value::Null,
@@ -282,8 +300,8 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
     let axle = |a: usize| {
         let l = &b.axles[a];
         let mut force = l.force.json();
-        force.insert("peak_2m".into(), json!(l.mean_2m.extreme.map(|e| e.0)));
-        force.insert("peak_2m_t".into(), json!(l.mean_2m.extreme.map(|e| e.1)));
+        force.insert("peak_2m".into(), json!(l.mean_2m.extreme().map(|e| e.0)));
+        force.insert("peak_2m_t".into(), json!(l.mean_2m.extreme().map(|e| e.1)));
         let load = static_loads.map(|s| s[a]);
         json!({
             "track_shifting": force,
@@ -308,12 +326,12 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
     })
 }
 
-fn y_over_q_json(a: &PeakAndSteady, mean: &SlidingMean) -> Value {
+fn y_over_q_json(max: Option<(f64, f64)>, mean: &SlidingMean) -> Value {
     json!({
-        "max": a.max.map(|m| m.0),
-        "max_t": a.max.map(|m| m.1),
-        "max_2m": mean.extreme.map(|e| e.0),
-        "max_2m_t": mean.extreme.map(|e| e.1),
+        "max": max.map(|m| m.0),
+        "max_t": max.map(|m| m.1),
+        "max_2m": mean.extreme().map(|e| e.0),
+        "max_2m_t": mean.extreme().map(|e| e.1),
         "exceeds_nadal": mean.exceeded(),
         "exceedances": windows(&mean.exceedances),
     })
@@ -442,7 +460,7 @@ mod tests {
     }
 
     fn index(name: &str) -> usize {
-        QUANTITIES.iter().position(|q| q.0 == name).unwrap()
+        QUANTITIES.iter().position(|&q| q == name).unwrap()
     }
 
     #[test]
@@ -451,6 +469,7 @@ mod tests {
         for (t, fy) in [(0.0, 1.0), (1.0, -9.0), (2.0, 4.0), (3.0, 6.0), (4.0, 8.0)] {
             let wheel = WheelSample {
                 fy_tread: fy,
+                y_over_q: fy / 10.0,
                 ..Default::default()
             };
             b.add(&Sample {
@@ -461,10 +480,13 @@ mod tests {
         }
         let fy = b.wheels[0][index("fy_tread")];
         assert_eq!((fy.peak, fy.peak_t), (-9.0, 1.0));
-        assert_eq!(fy.max, Some((8.0, 4.0)));
-        assert_eq!(fy.steady, Some(6.0)); // mean of t = 2, 3, 4
+        // Of Y/Q also the largest value, signed.
+        assert_eq!(b.y_over_q_max[0], Some((0.8, 4.0)));
+        let y_over_q = b.wheels[0][index("y_over_q")];
+        assert_eq!((y_over_q.peak, y_over_q.peak_t), (-0.9, 1.0));
+        assert_eq!(fy.steady(), Some(6.0)); // mean of t = 2, 3, 4
         let later = SummaryBuilder::new(setup(10.0, vec![("fl", Side::Left, 0.32)]));
-        assert_eq!(later.wheels[0][1].steady, None);
+        assert_eq!(later.wheels[0][1].steady(), None);
     }
 
     /// Four wheels of a left curve with Y (kN) fl 8, fr 30, rl 12, rr -2: left rail 20, right 28;
