@@ -3,7 +3,7 @@
 //! are emitted; outputs known to be zero are never written (buffers with such zeros are
 //! zero-filled first; those whose every entry is written are not).
 use crate::equations::Equations;
-use crate::formalism::sensors::{SENSOR_HEADER, SENSOR_POSE};
+use crate::formalism::sensors::SENSOR_HEADER;
 use crate::info::model_info;
 use crate::symbolic::{Fn1, Fn2, Graph, Input, Node, Sym};
 use model_spec::Model;
@@ -86,7 +86,6 @@ struct Kernels {
     mass_and_bias: TokenStream,
     forces: TokenStream,
     sensors: TokenStream,
-    sensor_poses: TokenStream,
     /// `constraint_count` and `constraints`, for models with loop closures.
     constraints: TokenStream,
     forward_dynamics: TokenStream,
@@ -156,16 +155,6 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
         .flat_map(|s| (0..sensor_len).map(move |r| vec![sensor_target(s, r)]))
         .collect();
     let sensors = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
-    let pose_outputs = eq.sensors.iter().flat_map(|s| s[..SENSOR_POSE].iter().copied());
-    let pose_targets = (0..eq.sensors.len())
-        .flat_map(|s| (0..SENSOR_POSE).map(move |r| vec![sensor_target(s, r)]))
-        .collect();
-    let sensor_poses = function(
-        "sensor_poses",
-        pose_outputs.collect(),
-        pose_targets,
-        quote! {},
-    );
     let m = eq.constraints.phi.len();
     let constraints = if m == 0 {
         quote! {}
@@ -211,7 +200,6 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             mass_and_bias,
             forces,
             sensors,
-            sensor_poses,
             constraints,
             forward_dynamics,
         },
@@ -272,7 +260,6 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
         mass_and_bias,
         forces,
         sensors: sensors_body,
-        sensor_poses,
         constraints,
         forward_dynamics,
     } = k;
@@ -316,7 +303,6 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
             fn forces(&self, x: &Inputs, q_forces: &mut [f64]) { #forces }
             fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) { #forward_dynamics }
             fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_body }
-            fn sensor_poses(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensor_poses }
             #constraints
         }
     }

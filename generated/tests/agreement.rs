@@ -80,15 +80,6 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
             .copied()
             .collect::<Vec<_>>()
     });
-    let mut p = vec![SensorKinematics::new(nq); info.sensors.len()];
-    model.sensor_poses(x, &mut p);
-    let poses = p.iter().flat_map(|k| {
-        k.position
-            .iter()
-            .chain(&k.rotation)
-            .copied()
-            .collect::<Vec<_>>()
-    });
     let mut c = model_api::ConstraintEval::new(model.constraint_count(), nq);
     model.constraints(x, &mut c);
     let constraints = c
@@ -107,7 +98,6 @@ fn outputs(model: &dyn Dynamics, x: &Inputs) -> Vec<(&'static str, Vec<f64>)> {
         ("forces", f),
         ("forward_dynamics", qdd),
         ("sensors", sensors.collect()),
-        ("sensor poses", poses.collect()),
         ("constraints", constraints),
     ]
 }

@@ -108,11 +108,6 @@ pub trait Dynamics {
         dense_forward_dynamics(self, x, qdd);
     }
     fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]);
-    /// The sensors' positions and rotations only (the other fields are left as they are): for
-    /// poses at states that need nothing else. By default all of [`Dynamics::sensors`].
-    fn sensor_poses(&self, x: &Inputs, sensors: &mut [SensorKinematics]) {
-        self.sensors(x, sensors)
-    }
     /// Number of loop-closure constraint equations compiled into the model.
     fn constraint_count(&self) -> usize {
         0

@@ -491,7 +491,7 @@ fn interpolated_outputs_equal_evaluated_ones() {
             .iter()
             .flat_map(forces)
             .fold(0.0f64, |a, v| a.max(v.abs()));
-        let (mut worst_force, mut worst_position) = (0.0f64, 0.0f64);
+        let (mut worst_force, mut worst_position, mut worst_angle) = (0.0f64, 0.0f64, 0.0f64);
         for (a, b) in interpolated.iter().zip(&evaluated) {
             assert_eq!(a.t, b.t);
             for (x, y) in forces(a).into_iter().zip(forces(b)) {
@@ -500,6 +500,11 @@ fn interpolated_outputs_equal_evaluated_ones() {
             for (p, q) in a.bodies.iter().zip(&b.bodies) {
                 for c in 0..3 {
                     worst_position = worst_position.max((p.position[c] - q.position[c]).abs());
+                }
+                for (x, y) in [(p.roll, q.roll), (p.pitch, q.pitch), (p.yaw, q.yaw)] {
+                    // Angles near +-pi may come out on either side.
+                    let d = (x - y).rem_euclid(std::f64::consts::TAU);
+                    worst_angle = worst_angle.max(d.min(std::f64::consts::TAU - d));
                 }
             }
         }
@@ -517,8 +522,8 @@ fn interpolated_outputs_equal_evaluated_ones() {
             "{model}: largest force difference {worst_force:.2} N of a {peak:.0} N peak"
         );
         assert!(
-            worst_position < 1e-5,
-            "{model}: positions differ by {worst_position:.1e} m"
+            worst_position < 1e-5 && worst_angle < 1e-5,
+            "{model}: positions differ by {worst_position:.1e} m, angles by {worst_angle:.1e} rad"
         );
     }
 }

@@ -9,8 +9,6 @@ use model_spec::{Attachment, Model};
 
 /// Scalars per sensor before the Jacobian.
 pub const SENSOR_HEADER: usize = 24;
-/// Scalars per sensor of its pose: the position and the rotation, first in the layout.
-pub const SENSOR_POSE: usize = 12;
 
 /// Flat outputs of every sensor. `x.qdd` must hold zero free accelerations (and the driven
 /// accelerations), so the accelerations are the bias J' q'.

@@ -156,7 +156,12 @@ impl BdfWorkspace {
         for (i, inactive) in self.inactive.iter().enumerate() {
             if *inactive {
                 let row = &self.jacobian[i * n..(i + 1) * n];
-                let coupled: f64 = self.active.iter().zip(x.iter()).map(|(&j, v)| row[j] * v).sum();
+                let coupled: f64 = self
+                    .active
+                    .iter()
+                    .zip(x.iter())
+                    .map(|(&j, v)| row[j] * v)
+                    .sum();
                 self.dy[i] += c * coupled;
             }
         }
@@ -555,7 +560,13 @@ impl Bdf {
     ) -> Result<(), IntegrateError<S::Error>> {
         let n = ws.n;
         ws.y.copy_from_slice(&ws.d[..n]);
-        rhs(sys, ws.t + 2.0 * JUMP_MARGIN, &ws.y, &mut ws.f0, &mut ws.stats)?;
+        rhs(
+            sys,
+            ws.t + 2.0 * JUMP_MARGIN,
+            &ws.y,
+            &mut ws.f0,
+            &mut ws.stats,
+        )?;
         ws.h *= RESTART_STEP_FRACTION;
         ws.d[n..].iter_mut().for_each(|v| *v = 0.0);
         for c in 0..n {

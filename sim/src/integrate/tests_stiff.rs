@@ -317,7 +317,11 @@ fn a_step_ends_at_an_announced_jump_and_the_history_starts_again_after_it() {
                 worst = worst.max((y[0] - kinked(t).0).abs());
             }
             if announced && ws.t() < KINK {
-                assert!(ws.t() <= KINK - JUMP_MARGIN, "a step across the jump: {}", ws.t());
+                assert!(
+                    ws.t() <= KINK - JUMP_MARGIN,
+                    "a step across the jump: {}",
+                    ws.t()
+                );
             }
         }
         (ws.stats, worst)
@@ -376,5 +380,9 @@ fn an_inactive_component_is_solved_from_the_active_ones() {
     // The exact b(2): the integral of a + c^2 with c = e^-t, a = (1 - 10/49) e^-50t + (10/49) e^-t.
     let (k, e1, e50) = (10.0 / 49.0, (-2.0f64).exp(), (-100.0f64).exp());
     let b = (1.0 - k) * (1.0 - e50) / 50.0 + k * (1.0 - e1) + 0.5 * (1.0 - e1 * e1);
-    assert!((declared[1] - b).abs() < 1e-6, "{} against {b}", declared[1]);
+    assert!(
+        (declared[1] - b).abs() < 1e-6,
+        "{} against {b}",
+        declared[1]
+    );
 }

@@ -20,8 +20,9 @@ use crate::integrate::{Bdf, BdfWorkspace, Integrator, JUMP_MARGIN, OdeSystem};
 use crate::run::RunStatus;
 use crate::scenario::Scenario;
 use crate::vehicle::{
-    PoseScratch, Sample, Vehicle, VehicleError, VehicleOde, VehicleWorkspace, WheelSample,
+    BodyPose, Sample, Vehicle, VehicleError, VehicleOde, VehicleWorkspace, WheelSample,
 };
+use std::f64::consts::{PI, TAU};
 
 /// Step ends an output polynomial needs (3: at least quadratic), and the most it uses (the
 /// polynomial's degree is at most the BDF order of the step, whose own interpolant has that
@@ -55,7 +56,7 @@ pub(super) fn integrate(
     let mut stepper = Stepper {
         vehicle,
         history: StepHistory::default(),
-        scratch: vehicle.pose_scratch(),
+        spin_rates: Vec::with_capacity(vehicle.bodies.len()),
         dydt: vec![0.0; y.len()],
         y_out: vec![0.0; y.len()],
         sample: Sample::default(),
@@ -147,7 +148,8 @@ impl OdeSystem for SteppedOde<'_> {
 struct Stepper<'a> {
     vehicle: &'a Vehicle,
     history: StepHistory,
-    scratch: PoseScratch,
+    /// The bodies' spin rates at the step's end.
+    spin_rates: Vec<f64>,
     dydt: Vec<f64>,
     y_out: Vec<f64>,
     sample: Sample,
@@ -209,7 +211,10 @@ impl Stepper<'_> {
             let ws = &mut *ode.inner.ws;
             evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
         }
-        self.history.push(&self.sample, self.vehicle, at_onset);
+        self.vehicle
+            .body_spin_rates(ode.inner.ws, &mut self.spin_rates);
+        self.history
+            .push(&self.sample, &self.spin_rates, self.vehicle, at_onset);
         Ok(())
     }
 
@@ -222,17 +227,17 @@ impl Stepper<'_> {
         iw: &BdfWorkspace,
         out: &mut Outputs,
     ) -> Option<RunStatus> {
-        iw.interpolate(t, &mut self.y_out);
         let points = self.history.len().min(order.max(2) + 1);
         let long_first_order = order == 1
             && self.history.last_step() > MAX_FIRST_ORDER_STEP
             && self.history.last_change() > STEADY_FORCE_CHANGE;
         if points >= MIN_POINTS && !long_first_order {
             self.sample.t = t;
-            self.history.interpolate(t, points, &mut self.sample.wheels);
-            self.vehicle
-                .body_poses_at(&mut self.scratch, t, &self.y_out, &mut self.sample.bodies);
-        } else if let Err(status) = evaluated_sample(
+            self.history.interpolate(t, points, &mut self.sample);
+            return out.emit(&self.sample);
+        }
+        iw.interpolate(t, &mut self.y_out);
+        if let Err(status) = evaluated_sample(
             self.vehicle,
             ws,
             t,
@@ -294,6 +299,10 @@ impl Regime {
 struct StepHistory {
     times: [f64; MAX_POINTS],
     wheels: [Vec<WheelSample>; MAX_POINTS],
+    /// The body poses, their angles continued from the previous step end's (see
+    /// [`StepHistory::push`]).
+    bodies: [Vec<BodyPose>; MAX_POINTS],
+    spin_rates: [Vec<f64>; MAX_POINTS],
     len: usize,
     regime: Regime,
     newest: Regime,
@@ -335,7 +344,13 @@ impl StepHistory {
     /// too, as the forces are continuous there (a closing contact's force starts from zero,
     /// at a joint only the forces' rates jump), so its outputs stay interpolated; the next
     /// polynomial starts from it.
-    fn push(&mut self, sample: &Sample, vehicle: &Vehicle, at_onset: bool) {
+    ///
+    /// The bodies' angles are stored continued from the previous step end's, so that the
+    /// polynomial through them does not meet the jump of +-pi where an angle wraps: each differs
+    /// from its predecessor by the wrapped difference, less the turn expected over the step
+    /// (a spinning body's pitch is its spin angle, which turns by radians per step: the mean
+    /// of the two ends' spin rates times the step, exact to far below pi).
+    fn push(&mut self, sample: &Sample, spin_rates: &[f64], vehicle: &Vehicle, at_onset: bool) {
         self.newest.set(sample, vehicle);
         if self.restart_at_newest {
             self.keep_only_newest();
@@ -351,34 +366,85 @@ impl StepHistory {
         if self.len == MAX_POINTS {
             self.times.rotate_left(1);
             self.wheels.rotate_left(1);
+            self.bodies.rotate_left(1);
+            self.spin_rates.rotate_left(1);
             self.len -= 1;
         }
-        self.times[self.len] = sample.t;
-        self.wheels[self.len].clone_from(&sample.wheels);
+        let i = self.len;
+        self.times[i] = sample.t;
+        self.wheels[i].clone_from(&sample.wheels);
+        self.bodies[i].clone_from(&sample.bodies);
+        self.spin_rates[i].clear();
+        self.spin_rates[i].extend_from_slice(spin_rates);
+        if i > 0 {
+            let (before, now) = self.bodies.split_at_mut(i);
+            let step = sample.t - self.times[i - 1];
+            let rates = self.spin_rates[i - 1].iter().zip(spin_rates);
+            for ((pose, previous), (r0, r1)) in now[0].iter_mut().zip(&before[i - 1]).zip(rates) {
+                let turn = 0.5 * (r0 + r1) * step;
+                pose.roll = continued(pose.roll, previous.roll, 0.0);
+                pose.yaw = continued(pose.yaw, previous.yaw, 0.0);
+                pose.pitch = continued(pose.pitch, previous.pitch, turn);
+            }
+        }
         self.len += 1;
     }
 
     fn keep_only_newest(&mut self) {
         self.times[0] = self.times[self.len - 1];
         self.wheels.swap(0, self.len - 1);
+        self.bodies.swap(0, self.len - 1);
+        self.spin_rates.swap(0, self.len - 1);
         self.len = 1;
         self.restart_at_newest = false;
     }
 
-    /// The wheels at t from the polynomial through the newest `points` step ends.
-    fn interpolate(&self, t: f64, points: usize, out: &mut Vec<WheelSample>) {
+    /// The wheels and bodies at t (the sample's time left as it is) from the polynomial through
+    /// the newest `points` step ends; the bodies' angles wrapped into (-pi, pi] again.
+    fn interpolate(&self, t: f64, points: usize, out: &mut Sample) {
         let first = self.len - points;
         let times = &self.times[first..self.len];
-        let wheels = &self.wheels[first..self.len];
+        let (wheels, bodies) = (&self.wheels[first..self.len], &self.bodies[first..self.len]);
         let mut weights = [0.0; MAX_POINTS];
         for (j, w) in weights.iter_mut().take(points).enumerate() {
             *w = lagrange_weight(times, j, t);
         }
-        out.clear();
-        out.extend((0..wheels[0].len()).map(|i| {
+        out.wheels.clear();
+        out.wheels.extend((0..wheels[0].len()).map(|i| {
             WheelSample::combination(weights.iter().zip(wheels).map(|(&w, s)| (w, &s[i])))
         }));
+        out.bodies.clear();
+        out.bodies.extend((0..bodies[0].len()).map(|i| {
+            let mut pose = BodyPose::default();
+            for (&w, s) in weights.iter().zip(bodies) {
+                let p = &s[i];
+                for c in 0..3 {
+                    pose.position[c] += w * p.position[c];
+                }
+                pose.roll += w * p.roll;
+                pose.pitch += w * p.pitch;
+                pose.yaw += w * p.yaw;
+            }
+            pose.roll = wrapped(pose.roll);
+            pose.pitch = wrapped(pose.pitch);
+            pose.yaw = wrapped(pose.yaw);
+            pose
+        }));
     }
+}
+
+/// An angle in (-pi, pi].
+fn wrapped(angle: f64) -> f64 {
+    let turns = (angle / TAU).round();
+    let a = angle - turns * TAU;
+    if a <= -PI { a + TAU } else { a }
+}
+
+/// `angle` (in (-pi, pi]) as the value nearest to `previous + turn` that differs from it by
+/// whole turns.
+fn continued(angle: f64, previous: f64, turn: f64) -> f64 {
+    let expected = previous + turn;
+    expected + wrapped(angle - expected)
 }
 
 /// The Lagrange basis polynomial of node j over `times`, at t.
@@ -426,18 +492,19 @@ mod tests {
         let boundary = vehicle.track().segments()[2].start_s;
         let mut history = StepHistory::default();
         for k in 0..6 {
-            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle, false);
+            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &[], &vehicle, false);
         }
         assert_eq!(history.len(), MAX_POINTS);
         // The newest points, oldest first: a linear fy is reproduced between them.
-        let mut wheels = Vec::new();
-        history.interpolate(4.5e-4, 3, &mut wheels);
+        let mut out = Sample::default();
+        history.interpolate(4.5e-4, 3, &mut out);
+        let wheels = &out.wheels;
         assert!(
             (wheels[1].fy_tread - 4.5e3).abs() < 1e-9,
             "{}",
             wheels[1].fy_tread
         );
-        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &vehicle, false);
+        history.push(&sample(6, [0.0, 7e3], boundary - 0.5), &[], &vehicle, false);
         assert_eq!(history.len(), MAX_POINTS);
         let restarts = [
             sample(7, [1.0, 7e3], boundary - 0.5),
@@ -445,12 +512,22 @@ mod tests {
             sample(9, [1.0, 0.0], boundary + 0.5),
         ];
         for s in &restarts {
-            history.push(s, &vehicle, false);
+            history.push(s, &[], &vehicle, false);
             assert_eq!(history.len(), 1, "at {}", s.t);
         }
-        history.push(&sample(10, [1.0, 0.0], boundary + 0.5), &vehicle, false);
+        history.push(
+            &sample(10, [1.0, 0.0], boundary + 0.5),
+            &[],
+            &vehicle,
+            false,
+        );
         assert_eq!(history.len(), 2);
-        history.push(&sample(11, [1.0, 0.0], boundary + 0.5), &vehicle, false);
+        history.push(
+            &sample(11, [1.0, 0.0], boundary + 0.5),
+            &[],
+            &vehicle,
+            false,
+        );
         assert_eq!(history.len(), 3);
     }
 
@@ -463,26 +540,32 @@ mod tests {
         let boundary = vehicle.track().segments()[2].start_s;
         let mut history = StepHistory::default();
         for k in 0..3 {
-            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &vehicle, false);
+            history.push(&sample(k, [0.0, 5e3], boundary - 1.0), &[], &vehicle, false);
         }
         // Wheel 0's flange closes and both wheels pass the joint.
-        history.push(&sample(3, [1.0, 5e3], boundary + 0.5), &vehicle, true);
+        history.push(&sample(3, [1.0, 5e3], boundary + 0.5), &[], &vehicle, true);
         assert_eq!(history.len(), 4);
-        let mut wheels = Vec::new();
-        history.interpolate(2.5e-4, 4, &mut wheels);
+        let mut out = Sample::default();
+        history.interpolate(2.5e-4, 4, &mut out);
+        let wheels = &out.wheels;
         assert!((wheels[1].fy_tread - 2.5e3).abs() < 1e-9);
         // The cubic through 0, 0, 0, 1 at 2.5 steps: 2.5 * 1.5 * 0.5 / 6.
-        assert!((wheels[0].n_flange - 0.3125).abs() < 1e-12, "{}", wheels[0].n_flange);
-        history.push(&sample(4, [1.0, 5e3], boundary + 0.5), &vehicle, false);
+        assert!(
+            (wheels[0].n_flange - 0.3125).abs() < 1e-12,
+            "{}",
+            wheels[0].n_flange
+        );
+        history.push(&sample(4, [1.0, 5e3], boundary + 0.5), &[], &vehicle, false);
         assert_eq!(history.len(), 2);
-        history.interpolate(3.5e-4, 2, &mut wheels);
+        history.interpolate(3.5e-4, 2, &mut out);
+        let wheels = &out.wheels;
         assert!((wheels[0].n_flange - 1.0).abs() < 1e-12);
         // Wheel 1's flange opens: not an onset, whatever the integrator says.
-        history.push(&sample(5, [1.0, 0.0], boundary + 0.5), &vehicle, true);
+        history.push(&sample(5, [1.0, 0.0], boundary + 0.5), &[], &vehicle, true);
         assert_eq!(history.len(), 1);
         // Without a located onset a closing starts the history again too.
-        history.push(&sample(6, [1.0, 0.0], boundary + 0.5), &vehicle, false);
-        history.push(&sample(7, [1.0, 1.0], boundary + 0.5), &vehicle, false);
+        history.push(&sample(6, [1.0, 0.0], boundary + 0.5), &[], &vehicle, false);
+        history.push(&sample(7, [1.0, 1.0], boundary + 0.5), &[], &vehicle, false);
         assert_eq!(history.len(), 1);
     }
 
@@ -499,10 +582,10 @@ mod tests {
             ..sample(0, [0.0, 0.0], 1.0)
         };
         let mut history = StepHistory::default();
-        history.push(&at(t(boundary - 2e-3)), &vehicle, false);
-        history.push(&at(t(boundary - 1e-3)), &vehicle, false);
+        history.push(&at(t(boundary - 2e-3)), &[], &vehicle, false);
+        history.push(&at(t(boundary - 1e-3)), &[], &vehicle, false);
         assert_eq!(history.len(), 2);
-        history.push(&at(t(boundary + 1e-3)), &vehicle, false);
+        history.push(&at(t(boundary + 1e-3)), &[], &vehicle, false);
         assert_eq!(history.len(), 1);
     }
 
@@ -546,6 +629,51 @@ mod tests {
         let mut reused = vec![0.0; gaps.len()];
         ode.events(0.01, &moved, &mut reused).unwrap();
         assert_eq!(reused, gaps);
+    }
+
+    /// A spinning body's pitch turns by more than pi between step ends (a 0.2 s step at
+    /// 22 rad/s) and a yaw crosses pi: the stored angles continue each other, and the
+    /// interpolated ones are the quadratic's, wrapped again.
+    #[test]
+    fn body_angles_are_interpolated_across_their_wraps() {
+        let vehicle = study_bw();
+        let spin = 22.0;
+        let pitch = |t: f64| wrapped(1.0 + spin * t);
+        let yaw = |t: f64| wrapped(PI - 0.01 + 0.1 * t);
+        let at = |t: f64| Sample {
+            t,
+            bodies: vec![BodyPose {
+                position: [7.0 * t, 0.0, 0.3],
+                roll: 0.001,
+                pitch: pitch(t),
+                yaw: yaw(t),
+            }],
+            ..sample(0, [0.0, 0.0], 1.0)
+        };
+        let mut history = StepHistory::default();
+        for t in [0.0, 0.2, 0.4] {
+            history.push(&at(t), &[spin], &vehicle, false);
+        }
+        assert_eq!(history.len(), 3);
+        let mut out = Sample::default();
+        for t in [0.05, 0.27, 0.33] {
+            history.interpolate(t, 3, &mut out);
+            let pose = out.bodies[0];
+            assert!(
+                (pose.pitch - pitch(t)).abs() < 1e-12,
+                "{t}: {} against {}",
+                pose.pitch,
+                pitch(t)
+            );
+            assert!(
+                (pose.yaw - yaw(t)).abs() < 1e-12,
+                "{t}: {} against {}",
+                pose.yaw,
+                yaw(t)
+            );
+            assert!((pose.position[0] - 7.0 * t).abs() < 1e-12);
+            assert!((pose.roll - 0.001).abs() < 1e-15);
+        }
     }
 
     #[test]

@@ -25,7 +25,7 @@ pub use drive::{DrivenFrame, TrackDrive};
 pub use equilibrium::SteadyRolling;
 pub use layout::{BodyLayout, VehicleLayout, WheelLayout};
 pub use ode::VehicleOde;
-pub use sample::{BodyPose, PoseScratch, Sample, WheelSample, body_pose};
+pub use sample::{BodyPose, Sample, WheelSample, body_pose};
 pub use tread::{TreadCache, TreadConstraints, TreadRows, TreadWheel, tread_row, wheel_geometry};
 
 use crate::constraints::{
@@ -35,7 +35,8 @@ use crate::contact::kinematics::{TreadKinematics, WheelState, tread_kinematics_a
 use crate::contact::tread_geometry::TreadGeometry;
 use crate::contact::{
     ContactError, CreepForces, FlangeContact, FlangeFace, FlangeParameters, GrooveParameters,
-    TreadShape, WheelGeometry, WheelRailModel, flange::flange_contact_near,
+    TreadShape, WheelGeometry, WheelRailModel,
+    flange::flange_contact_near,
     gap_bound::{GapReference, PoseOnTrack},
     tread_forces,
 };

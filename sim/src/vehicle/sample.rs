@@ -4,7 +4,6 @@
 //! its pose.
 
 use super::{Vehicle, VehicleWorkspace, WheelEval};
-use crate::constraints::TimeInputs;
 use crate::contact::kinematics::CREEPAGE_REGULARISATION_SPEED;
 use crate::contact::{CreepForces, Creepage, FlangeContact};
 use crate::track::{Side, TrackFrame};
@@ -151,12 +150,6 @@ impl WheelSample {
     }
 }
 
-/// Scratch for the body poses at a state that was not evaluated (interpolated outputs).
-pub struct PoseScratch {
-    driven: Vec<[f64; 3]>,
-    sensors: Vec<SensorKinematics>,
-}
-
 impl Vehicle {
     /// The sample of the state last evaluated in `ws` (call after [`Vehicle::accelerations`]).
     pub fn sample(&self, ws: &VehicleWorkspace, t: f64, out: &mut Sample) {
@@ -171,33 +164,17 @@ impl Vehicle {
         self.poses_from(&ws.sensors, &mut out.bodies);
     }
 
-    pub fn pose_scratch(&self) -> PoseScratch {
-        let info = self.model.info();
-        PoseScratch {
-            driven: vec![[0.0; 3]; info.driven.len()],
-            sensors: vec![SensorKinematics::new(info.nq()); info.sensors.len()],
-        }
-    }
-
-    /// The body poses at (t, y = [q; q']) from the model's sensors alone: no assembly, no
-    /// contact (y is an integrator's interpolated state, on the constraints to its tolerance).
-    pub fn body_poses_at(
-        &self,
-        scratch: &mut PoseScratch,
-        t: f64,
-        y: &[f64],
-        out: &mut Vec<BodyPose>,
-    ) {
-        let n = self.nq();
-        self.drive().drive(self.track(), t, &mut scratch.driven);
-        let at = TimeInputs {
-            t,
-            driven: &scratch.driven,
-            params: &self.params,
-        };
-        self.model
-            .sensor_poses(&at.at(&y[..n], &y[n..]), &mut scratch.sensors);
-        self.poses_from(&scratch.sensors, out);
+    /// Each reported body's angular velocity about its own y axis (rad/s; the spin of a wheel
+    /// or wheelset) at the state last evaluated in `ws`, in the layout's body order.
+    pub fn body_spin_rates(&self, ws: &VehicleWorkspace, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.bodies.iter().map(|b| {
+            let s = &ws.sensors[b.sensor];
+            let r = &s.rotation;
+            // The body's y axis is the rotation's second column (row-major storage).
+            let axis = [r[1], r[4], r[7]];
+            (0..3).map(|i| s.angular_velocity[i] * axis[i]).sum::<f64>()
+        }));
     }
 
     fn poses_from(&self, sensors: &[SensorKinematics], out: &mut Vec<BodyPose>) {

@@ -244,7 +244,10 @@ fn drive_jumps_are_where_the_track_frames_pass_the_joints() {
             jumps.push(t);
         }
     }
-    assert_eq!(jumps.len(), drive.frames.len() * (track.segments().len() - 1));
+    assert_eq!(
+        jumps.len(),
+        drive.frames.len() * (track.segments().len() - 1)
+    );
     assert!(jumps.windows(2).all(|w| w[0] < w[1]), "{jumps:?}");
     for t in jumps {
         let segments_at = |t: f64| {
@@ -282,11 +285,15 @@ fn faces_far_from_their_rails_are_bounded_not_evaluated() {
     v.event_functions(&mut warm, 0.0, &y0, &mut g_warm).unwrap();
     v.event_functions(&mut warm, 0.0, &y1, &mut g_warm).unwrap();
     let mut fresh = v.workspace().unwrap();
-    v.event_functions(&mut fresh, 0.0, &y1, &mut g_fresh).unwrap();
+    v.event_functions(&mut fresh, 0.0, &y1, &mut g_fresh)
+        .unwrap();
     let faces = 2 * v.wheels.len();
     let mut bounded = 0;
     for (warm, exact) in g_warm[..faces].iter().zip(&g_fresh[..faces]) {
-        assert!(warm <= exact && *warm > 0.0, "{g_warm:?} against {g_fresh:?}");
+        assert!(
+            warm <= exact && *warm > 0.0,
+            "{g_warm:?} against {g_fresh:?}"
+        );
         if warm < exact {
             bounded += 1;
         }
@@ -324,9 +331,13 @@ fn accelerations_do_not_depend_on_the_spin_angles() {
         let t = 1.5;
         let mut base = vec![0.0; 2 * n];
         // Fresh workspaces for both: the normal-creep loop starts from the same forces.
-        v.accelerations(&mut v.workspace().unwrap(), t, &y, &mut base).unwrap();
+        v.accelerations(&mut v.workspace().unwrap(), t, &y, &mut base)
+            .unwrap();
         let scale = base.iter().fold(1.0f64, |m, a| m.max(a.abs()));
-        for turn in [0.5 * std::f64::consts::FRAC_PI_2, 5.0 * std::f64::consts::PI] {
+        for turn in [
+            0.5 * std::f64::consts::FRAC_PI_2,
+            5.0 * std::f64::consts::PI,
+        ] {
             let mut turned = y.clone();
             for w in &v.wheels {
                 turned[w.spin] += turn;
@@ -338,7 +349,10 @@ fn accelerations_do_not_depend_on_the_spin_angles() {
                 .iter()
                 .zip(&base)
                 .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-            assert!(worst < 1e-9 * scale, "{name}: turned by {turn}: {worst} of {scale}");
+            assert!(
+                worst < 1e-9 * scale,
+                "{name}: turned by {turn}: {worst} of {scale}"
+            );
         }
     }
 }
