@@ -320,6 +320,16 @@ impl Reducer {
     pub fn constraints(&self) -> &ConstraintStack {
         &self.stack
     }
+    /// The constraint rows (and the sensors they read) at `x`, kept for the reduction there
+    /// ([`Reducer::accelerations`] at the same `x` evaluates nothing again).
+    pub fn evaluate_constraints(
+        &mut self,
+        sys: &ConstrainedSystem,
+        x: &Inputs,
+    ) -> Result<&ConstraintStack, ConstraintError> {
+        self.stack.evaluate(sys, x)?;
+        Ok(&self.stack)
+    }
     /// Which constraint rows take part (all rows, model rows first).
     pub fn active_rows(&self) -> &[bool] {
         &self.active

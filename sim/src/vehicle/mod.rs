@@ -596,8 +596,9 @@ impl Vehicle {
         self.with_system(tread_cache, |sys| -> Result<(), VehicleError> {
             reducer.assemble(sys, q, qd, &at)?;
             let x = at.at(q, qd);
-            // The assembly's last evaluation was at x: its sensors are those of this state.
-            match reducer.constraints().sensors_at(&x) {
+            // The rows at the assembled state, which the reduction needs too: their sensors are
+            // those of this state.
+            match reducer.evaluate_constraints(sys, &x)?.sensors_at(&x) {
                 Some(done) => sensors
                     .iter_mut()
                     .zip(done)
