@@ -57,7 +57,7 @@ pub struct Inputs<'a> {
 /// `velocity = J_linear q' + (driven part)`, `angular_velocity = J_angular q' + (driven part)`,
 /// and the accelerations are `J q'' + acceleration_bias`, where the bias holds every
 /// velocity-product term and the driven accelerations (J' q' in the usual notation).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct SensorKinematics {
     pub position: [f64; 3],
     /// Rotation matrix, row-major: columns are the sensor axes in ground coordinates.
@@ -68,6 +68,25 @@ pub struct SensorKinematics {
     pub jacobian: Vec<f64>,
     /// `[linear; angular]` acceleration at q'' = 0.
     pub acceleration_bias: [f64; 6],
+}
+
+/// `clone_from` copies into the Jacobian already allocated (the derived one would allocate a
+/// new one): the runtime copies sensors from one buffer to another every step.
+impl Clone for SensorKinematics {
+    fn clone(&self) -> Self {
+        SensorKinematics {
+            jacobian: self.jacobian.clone(),
+            ..*self
+        }
+    }
+    fn clone_from(&mut self, other: &Self) {
+        self.position = other.position;
+        self.rotation = other.rotation;
+        self.velocity = other.velocity;
+        self.angular_velocity = other.angular_velocity;
+        self.jacobian.clone_from(&other.jacobian);
+        self.acceleration_bias = other.acceleration_bias;
+    }
 }
 
 impl SensorKinematics {
