@@ -211,6 +211,8 @@ pub struct VehicleWorkspace {
     q: Vec<f64>,
     qd: Vec<f64>,
     driven: Vec<[f64; 3]>,
+    /// The time `driven` holds (NaN: none yet).
+    driven_t: f64,
     sensors: Vec<SensorKinematics>,
     flange_loads: Vec<f64>,
     extra: Vec<f64>,
@@ -450,6 +452,7 @@ impl Vehicle {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             driven: vec![[0.0; 3]; info.driven.len()],
+            driven_t: f64::NAN,
             sensors: vec![SensorKinematics::new(n); info.sensors.len()],
             flange_loads: vec![0.0; n],
             extra: vec![0.0; n],
@@ -545,7 +548,16 @@ impl Vehicle {
         let n = self.nq();
         ws.q.copy_from_slice(&y[..n]);
         ws.qd.copy_from_slice(&y[n..]);
-        self.drive().drive(self.track(), t, &mut ws.driven);
+        self.drive_at(ws, t);
+    }
+
+    /// The prescribed motion at t into the workspace, unless it is there already (an implicit
+    /// integrator evaluates many states at one time: its Jacobian's columns).
+    fn drive_at(&self, ws: &mut VehicleWorkspace, t: f64) {
+        if ws.driven_t != t {
+            self.drive().drive(self.track(), t, &mut ws.driven);
+            ws.driven_t = t;
+        }
     }
 
     /// `dy/dt = [q'; q'']` at (t, y), y assembled on the constraints first (y itself is not
@@ -587,6 +599,7 @@ impl Vehicle {
             wheels,
             qdd,
             stats,
+            driven_t: _,
         } = ws;
         let at = TimeInputs {
             t,
@@ -812,7 +825,7 @@ impl Vehicle {
     /// the coach's share at B, its gravity moment about A over the horizontal lever A-B.
     pub fn carried_weight(&self, ws: &mut VehicleWorkspace, t: f64, y: &[f64]) -> f64 {
         let n = self.nq();
-        self.drive().drive(self.track(), t, &mut ws.driven);
+        self.drive_at(ws, t);
         let at_rest: Vec<[f64; 3]> = ws.driven.iter().map(|d| [d[0], 0.0, 0.0]).collect();
         let zeros = vec![0.0; n];
         let x = Inputs {
