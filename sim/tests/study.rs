@@ -441,10 +441,9 @@ fn implicit_and_explicit_runs_agree_through_flange_contact() {
 
 /// The outputs interpolated between the implicit integrator's steps (the default) equal the
 /// vehicle evaluated at every output time, to the integrator's tolerance, through the
-/// transition and the onset of flange contact (2 s, outputs every 1 ms): measured 1.1e-5 of
-/// the peak force for BW, 1.3e-5 for BI, 4.2e-5 for BA, against the integrator's own error of 1e-4
-/// to 3e-4 (docs/models.md); the body positions from the interpolated state within 2e-6 m of
-/// the assembled ones.
+/// transition and the onset of flange contact (2 s, outputs every 1 ms): measured 3.1e-5 of
+/// the peak force for BW, 1.5e-5 for BI, 7.8e-6 for BA, against the integrator's own error of
+/// 1e-4 to 3e-4 (docs/models.md); the body poses within 2e-8 m and 3e-7 rad.
 #[test]
 fn interpolated_outputs_equal_evaluated_ones() {
     for model in ["bw", "bi", "ba"] {

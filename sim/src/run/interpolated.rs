@@ -5,8 +5,8 @@
 //! wheel quantities at the output times inside
 //! the step are the polynomial through the last few step ends: the treatment of a DAE solver's
 //! algebraic variables (the tread normal forces are constraint multipliers), as DASSL and IDA
-//! interpolate them with their states. The body poses come from the model's sensors at the
-//! interpolated state, as the state itself is interpolated.
+//! interpolate them with their states. So are the body poses, from the step ends' (their
+//! angles continued across the wraps at +-pi), instead of the model's sensors at each output.
 //!
 //! The wheel forces are smooth between steps except where a contact opens or closes or a wheel
 //! passes onto the next track segment: a step across which the set of wheels in flange, groove
