@@ -222,5 +222,19 @@ mod tests {
         assert!((reference.lower_bound(&moved) - (gap - 1e-3)).abs() < 1e-15);
         moved.centre.y += gap - 1e-3 - SKIP_MARGIN;
         assert_eq!(reference.contact_at(&moved), None);
+        // Exactly at the margin the face is evaluated (2 mm less 1 mm is 1 mm in floating point).
+        let mut centred = at(0.0);
+        centred.centre = Vector3::zeros();
+        let at_margin = GapReference {
+            pose: centred,
+            contact: FlangeContact {
+                gap: 2.0 * SKIP_MARGIN,
+                ..contact
+            },
+        };
+        let mut moved = centred;
+        moved.centre.y = SKIP_MARGIN;
+        assert_eq!(at_margin.lower_bound(&moved), SKIP_MARGIN);
+        assert_eq!(at_margin.contact_at(&moved), None);
     }
 }
