@@ -517,6 +517,9 @@ impl Vehicle {
             pair[1] = w.groove.map_or(f64::INFINITY, |g| g.gap);
         }
         let joints = self.track_joints();
+        if joints.is_empty() {
+            return; // one segment: nothing to pass
+        }
         for (to_go, w) in crossings.chunks_mut(joints.len()).zip(&ws.wheels) {
             for (g, joint) in to_go.iter_mut().zip(joints) {
                 *g = joint - w.kinematics.s;

@@ -356,3 +356,21 @@ fn accelerations_do_not_depend_on_the_spin_angles() {
         }
     }
 }
+
+/// On a track of one segment there is no joint to pass: the event functions are the faces'
+/// gaps alone, and nothing jumps.
+#[test]
+fn one_segment_track_has_no_joint_events() {
+    use crate::track::{RailProfile, STANDARD_GAUGE};
+    let track = Track::builder(STANDARD_GAUGE, RailProfile::study())
+        .straight(200.0)
+        .build();
+    let v = vehicle("bw", track);
+    let mut ws = v.workspace().unwrap();
+    let (y, _) = v.steady_rolling(&mut ws).unwrap();
+    assert_eq!(v.event_count(), 2 * v.wheels.len());
+    let mut g = vec![0.0; v.event_count()];
+    v.event_functions(&mut ws, 0.5, &y, &mut g).unwrap();
+    assert!(g.iter().all(|g| *g > 0.0), "{g:?}");
+    assert_eq!(v.next_drive_jump(0.0), f64::INFINITY);
+}
