@@ -491,9 +491,10 @@ impl Bdf {
                 change_differences(ws, factor);
                 ws.lu_valid = false;
             }
-            // A step ends just before the next jump of f, not across it.
+            // A step ends just before the next jump of f, not across it (nor a hundredth of
+            // a step short of it, which would leave a sliver of a step to take).
             let jump = sys.next_discontinuity(ws.t + JUMP_MARGIN) - JUMP_MARGIN;
-            let lands_on_jump = ws.t + ws.h >= jump;
+            let lands_on_jump = ws.t + 1.01 * ws.h >= jump;
             if lands_on_jump {
                 let factor = (jump - ws.t) / ws.h;
                 ws.h = jump - ws.t;

@@ -1,7 +1,7 @@
 //! The BDF integrator on the classic stiff problems, against published reference solutions
 //! (the IVP Test Set of Mazzia and Magherini, computed by RADAU at 1e-18), and on problems with
 //! exact solutions.
-use super::bdf::EVENT_TIME_TOLERANCE;
+use super::bdf::{EVENT_TIME_TOLERANCE, JUMP_MARGIN};
 use super::*;
 use std::convert::Infallible;
 
@@ -385,4 +385,41 @@ fn an_inactive_component_is_solved_from_the_active_ones() {
         "{} against {b}",
         declared[1]
     );
+}
+
+/// y' = 0 with a jump announced so that steps of 0.1 would end 1e-13 short of where a step
+/// lands before it (0.3 + 1e-13, a margin before the jump) and leave a step below h_min; the
+/// step is stretched to land there instead.
+struct Still;
+impl OdeSystem for Still {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, _y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        dy[0] = 0.0;
+        Ok(())
+    }
+    fn next_discontinuity(&self, t: f64) -> f64 {
+        let jump = 0.3 + 1e-13 + JUMP_MARGIN;
+        if t < jump { jump } else { f64::INFINITY }
+    }
+}
+
+#[test]
+fn a_step_just_short_of_a_jump_is_stretched_onto_it() {
+    let bdf = Bdf {
+        h_init: Some(0.1),
+        h_max: 0.1,
+        ..Bdf::with_tolerances(1e-6, 1e-9)
+    };
+    let mut ws = bdf.workspace(1);
+    bdf.start(&mut Still, 0.0, &[1.0], &mut ws).unwrap();
+    let mut ends = Vec::new();
+    while ws.t() < 1.0 {
+        bdf.step(&mut Still, &mut ws).unwrap();
+        ends.push(ws.t());
+    }
+    assert_eq!(ws.stats.discontinuities, 1, "{:?}", ws.stats);
+    assert_eq!(ends[2], 0.3 + 1e-13, "{ends:?}");
 }
