@@ -236,5 +236,18 @@ mod tests {
         moved.centre.y = SKIP_MARGIN;
         assert_eq!(at_margin.lower_bound(&moved), SKIP_MARGIN);
         assert_eq!(at_margin.contact_at(&moved), None);
+        // Each kind of move loses what the bound's comment says: along the track a tenth, a
+        // turn of the axle the face's reach, a change of curvature the rail's bend over the lead.
+        let loss = |change: &dyn Fn(&mut PoseOnTrack)| {
+            let mut p = centred;
+            change(&mut p);
+            2.0 * SKIP_MARGIN - at_margin.lower_bound(&p)
+        };
+        assert!((loss(&|p| p.centre.x = 0.01) - 1e-3).abs() < 1e-15);
+        assert!((loss(&|p| p.centre.z = -2e-3) - 2e-3).abs() < 1e-15);
+        let turned = |p: &mut PoseOnTrack| p.axle += Vector3::new(0.0, 0.0, 1e-3);
+        assert!((loss(&turned) - FACE_REACH * 1e-3).abs() < 1e-15);
+        let bent = |p: &mut PoseOnTrack| p.curvature += 0.02;
+        assert!((loss(&bent) - 0.5 * LEAD_REACH * LEAD_REACH * 0.02).abs() < 1e-15);
     }
 }
