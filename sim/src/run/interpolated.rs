@@ -482,7 +482,10 @@ mod tests {
         Sample {
             t,
             wheels: flange.into_iter().map(wheel).collect(),
-            bodies: Vec::new(),
+            bodies: vec![BodyPose {
+                position: [7.0 * t, 0.0, 0.3],
+                ..Default::default()
+            }],
         }
     }
 
@@ -560,6 +563,13 @@ mod tests {
         history.interpolate(3.5e-4, 2, &mut out);
         let wheels = &out.wheels;
         assert!((wheels[0].n_flange - 1.0).abs() < 1e-12);
+        // The line through the onset's end and the new one, times and bodies with them.
+        assert!(
+            (wheels[1].fy_tread - 3.5e3).abs() < 1e-9,
+            "{}",
+            wheels[1].fy_tread
+        );
+        assert!((out.bodies[0].position[0] - 7.0 * 3.5e-4).abs() < 1e-15);
         // Wheel 1's flange opens: not an onset, whatever the integrator says.
         history.push(&sample(5, [1.0, 0.0], boundary + 0.5), &[], &vehicle, true);
         assert_eq!(history.len(), 1);
