@@ -170,6 +170,18 @@ impl BdfWorkspace {
         }
     }
 
+    /// A first-order history from D[0] = y and the derivative in `f0`, for the step `h`.
+    fn first_order_history(&mut self) {
+        let n = self.n;
+        self.d[n..].iter_mut().for_each(|v| *v = 0.0);
+        for c in 0..n {
+            self.d[n + c] = self.h * self.f0[c];
+        }
+        self.order = 1;
+        self.equal_steps = 0;
+        self.lu_valid = false;
+    }
+
     /// Time reached by the last accepted step.
     pub fn t(&self) -> f64 {
         self.t
@@ -296,12 +308,7 @@ impl Bdf {
             .h_init
             .unwrap_or_else(|| self.initial_step(y0, &ws.f0, &ws.atol_weights));
         ws.h = h.clamp(self.h_min, self.h_max);
-        for c in 0..n {
-            ws.d[n + c] = ws.h * ws.f0[c];
-        }
-        ws.order = 1;
-        ws.equal_steps = 0;
-        ws.lu_valid = false;
+        ws.first_order_history();
         self.jacobian(sys, t0, ws)?;
         let events = sys.event_count();
         for v in [&mut ws.g_old, &mut ws.g_new, &mut ws.g_scratch] {
@@ -569,13 +576,7 @@ impl Bdf {
             &mut ws.stats,
         )?;
         ws.h *= RESTART_STEP_FRACTION;
-        ws.d[n..].iter_mut().for_each(|v| *v = 0.0);
-        for c in 0..n {
-            ws.d[n + c] = ws.h * ws.f0[c];
-        }
-        ws.order = 1;
-        ws.equal_steps = 0;
-        ws.lu_valid = false;
+        ws.first_order_history();
         ws.restart_pending = false;
         Ok(())
     }
