@@ -8,7 +8,11 @@
 //! new spacing (`change_differences`), an accepted step updates it with the Newton correction.
 //! Each step solves the implicit formula by a simplified Newton iteration on (I - c J) with
 //! c = h / alpha_k; the Jacobian J (finite differences) is kept across steps and recomputed only
-//! when Newton fails to converge with a stale one, the LU factors whenever c changes. Error
+//! when Newton fails to converge with a stale one, the LU factors whenever c changes. The
+//! iteration stops when its estimated distance from the formula's solution is below
+//! [`NEWTON_TOLERANCE`] of the error test's tolerance, after its first correction if the
+//! contraction measured since the last factorisation says so (CVODE's rule, Hindmarsh et al.,
+//! ACM TOMS 31, 2005). Error
 //! estimate: error_const_k times the correction; order and step chosen from the estimates at
 //! orders k - 1, k, k + 1 after k + 1 steps of equal size. Dense output is the interpolating
 //! polynomial itself.
@@ -31,6 +35,11 @@ const MAX_ORDER: usize = 5;
 pub const EVENT_TIME_TOLERANCE: f64 = 1e-7;
 const MAX_EVENT_ITERATIONS: usize = 60;
 const NEWTON_MAX_ITERATIONS: usize = 4;
+/// The Newton iteration stops when its estimated distance from the implicit formula's solution
+/// is below this, in the error test's units (CVODE's coefficient 0.1, ode15s 0.05; SciPy's and
+/// Hairer's sqrt(rtol), 1e-3 at rtol 1e-6, took a new Jacobian twice as often for the same
+/// error: docs/performance.md).
+const NEWTON_TOLERANCE: f64 = 0.1;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// A step ends this long before a jump of f ([`OdeSystem::next_discontinuity`]): f must take
@@ -102,6 +111,8 @@ pub struct BdfWorkspace {
     lu: Vec<f64>,
     piv: Vec<usize>,
     lu_valid: bool,
+    /// The largest Newton contraction rate measured with the current factors.
+    contraction: Option<f64>,
     /// The last step ended just before a jump of f: the next one starts the history again.
     restart_pending: bool,
     y_predict: Vec<f64>,
@@ -284,7 +295,7 @@ impl Bdf {
     }
 
     fn newton_tolerance(&self) -> f64 {
-        (10.0 * f64::EPSILON / self.rtol).max(self.rtol.sqrt().min(0.03))
+        (10.0 * f64::EPSILON / self.rtol).max(NEWTON_TOLERANCE)
     }
 
     /// Starts the history at (t0, y0): first order, the first step from the derivative.
@@ -528,6 +539,7 @@ impl Bdf {
                     });
                 }
                 ws.lu_valid = true;
+                ws.contraction = None;
             }
             match self.newton(sys, t_new, c, tol, ws) {
                 Newton::Converged(iterations) => {
@@ -607,6 +619,13 @@ impl Bdf {
             ws.solve_iteration_matrix(c);
             let norm = rms_scaled(&ws.dy, &ws.scale);
             let rate = previous.map(|p| norm / p);
+            if let Some(rate) = rate {
+                ws.contraction = Some(ws.contraction.map_or(rate, |c| c.max(rate)));
+            }
+            // After the first correction the distance left is estimated from the contraction
+            // these factors have shown: small enough, the step ends on this iterate.
+            let converged_at_first = previous.is_none()
+                && ws.contraction.is_some_and(|r| r < 1.0 && r / (1.0 - r) * norm < tol);
             if let Some(rate) = rate
                 && (rate >= 1.0
                     || rate.powi((NEWTON_MAX_ITERATIONS - k) as i32) / (1.0 - rate) * norm > tol)
@@ -617,7 +636,8 @@ impl Bdf {
                 ws.y[i] += ws.dy[i];
                 ws.correction[i] += ws.dy[i];
             }
-            if norm == 0.0 || rate.is_some_and(|r| r / (1.0 - r) * norm < tol) {
+            if norm == 0.0 || converged_at_first || rate.is_some_and(|r| r / (1.0 - r) * norm < tol)
+            {
                 return Newton::Converged(k + 1);
             }
             previous = Some(norm);
@@ -748,6 +768,7 @@ impl Integrator for Bdf {
             lu: vec![0.0; n * n],
             piv: vec![0; n],
             lu_valid: false,
+            contraction: None,
             restart_pending: false,
             y_predict: vec![0.0; n],
             psi: vec![0.0; n],

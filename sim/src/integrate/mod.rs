@@ -47,9 +47,10 @@ pub trait OdeSystem {
     fn absolute_tolerance_weights(&self, _weights: &mut [f64]) {}
     /// Called by an implicit integrator ([`Bdf`]) when it accepts a step ending at (t, y).
     /// The last `rhs` call was at t, at the Newton iteration's last iterate, which differs from
-    /// `y` only by the final correction (within the Newton tolerance, a thousandth of the error
-    /// tolerance at rtol 1e-6). A system whose next use of (t, y) is an evaluation (events,
-    /// outputs) may take that one instead. Default: nothing.
+    /// `y` only by the final correction: a tenth of the error tolerance or less after two or
+    /// more iterations, the whole correction (within the error tolerance over the order's
+    /// error constant) when the first was enough. A system whose next use of (t, y) is an
+    /// evaluation (events, outputs) may take that one instead. Default: nothing.
     fn accepted_after_newton(&mut self, _t: f64, _y: &[f64]) {}
     /// The first time after t at which f jumps (a prescribed input's kink, known in advance),
     /// or infinity. [`Bdf`] ends a step [`JUMP_MARGIN`] before it and starts its history

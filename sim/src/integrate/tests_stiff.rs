@@ -144,6 +144,25 @@ fn prothero_robinson_exact_solution_and_dense_output() {
     assert!(ws.stats.accepted < 2000, "{:?}", ws.stats);
 }
 
+/// f is affine in y, so the difference Jacobian is exact and one Newton correction solves each
+/// step's formula: once the factors have shown that (a second correction of zero), the steps end
+/// after their first, one evaluation each; the solution stays exact to the tolerance.
+#[test]
+fn a_linear_problem_takes_one_newton_iteration_per_step() {
+    let bdf = Bdf::with_tolerances(1e-8, 1e-10);
+    let mut ws = bdf.workspace(3);
+    let mut y = g(0.0);
+    let stats = bdf
+        .integrate(&mut ProtheroRobinson, 0.0, 10.0, &mut y, &mut ws)
+        .unwrap();
+    let newton = stats.evaluations - stats.jacobian_evals * 4 - 1;
+    let per_step = newton as f64 / (stats.accepted + stats.rejected) as f64;
+    assert!(per_step < 1.3, "{per_step} evaluations per step: {stats:?}");
+    for (a, b) in y.iter().zip(g(10.0)) {
+        assert!((a - b).abs() < 1e-6, "{y:?} against {:?}", g(10.0));
+    }
+}
+
 /// A right-hand side that fails at a trial point is a shorter retry, not the end: y' = -y that
 /// refuses to be evaluated beyond y < 0.2 ... it never needs to go there, but the first trial
 /// step of 0.9 lands beyond t = 1.6 (y = 0.2) and fails.

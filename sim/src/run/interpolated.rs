@@ -80,9 +80,10 @@ pub(super) fn integrate(
 /// full one, the normal-creep loop too), so that the step's end needs no evaluation of its own:
 /// neither for the event functions nor for its sample. The evaluation at the Newton iteration's
 /// last iterate stands for the accepted state's: they differ by the final Newton correction,
-/// a thousandth of the error tolerance in the error's norm (about 1e-11 m and 1e-10 m/s at
-/// rtol 1e-6, creep forces within 1e-4 N), while a fresh evaluation costs as much as a Newton
-/// iteration.
+/// at most of the order of the error tolerance (about 1e-9 m and 1e-8 m/s at rtol 1e-6, where
+/// the step ended after one iteration; far less after two), while a fresh evaluation costs as
+/// much as a Newton iteration. Against rtol 1e-9 references the wheel forces are as close as
+/// with fresh evaluations (docs/performance.md).
 struct SteppedOde<'a> {
     inner: VehicleOde<'a>,
     /// The time of the last `rhs` (NaN: an `events` evaluation came after it).
