@@ -36,10 +36,10 @@ pub const EVENT_TIME_TOLERANCE: f64 = 1e-7;
 const MAX_EVENT_ITERATIONS: usize = 60;
 const NEWTON_MAX_ITERATIONS: usize = 4;
 /// The Newton iteration stops when its estimated distance from the implicit formula's solution
-/// is below this, in the error test's units (CVODE's coefficient 0.1, ode15s 0.05; SciPy's and
-/// Hairer's sqrt(rtol), 1e-3 at rtol 1e-6, took a new Jacobian twice as often for the same
-/// error: docs/performance.md).
-const NEWTON_TOLERANCE: f64 = 0.1;
+/// is below this, in the error test's units (ode15s's 0.05, Shampine and Reichelt 1997; CVODE
+/// uses 0.1; SciPy's and Hairer's sqrt(rtol), 1e-3 at rtol 1e-6, took a new Jacobian twice as
+/// often for the same error: docs/performance.md).
+const NEWTON_TOLERANCE: f64 = 0.05;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// A step ends this long before a jump of f ([`OdeSystem::next_discontinuity`]): f must take

@@ -47,7 +47,7 @@ pub trait OdeSystem {
     fn absolute_tolerance_weights(&self, _weights: &mut [f64]) {}
     /// Called by an implicit integrator ([`Bdf`]) when it accepts a step ending at (t, y).
     /// The last `rhs` call was at t, at the Newton iteration's last iterate, which differs from
-    /// `y` only by the final correction: a tenth of the error tolerance or less after two or
+    /// `y` only by the final correction: a twentieth of the error tolerance or less after two or
     /// more iterations, the whole correction (within the error tolerance over the order's
     /// error constant) when the first was enough. A system whose next use of (t, y) is an
     /// evaluation (events, outputs) may take that one instead. Default: nothing.
