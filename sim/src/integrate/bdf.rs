@@ -625,7 +625,9 @@ impl Bdf {
             // After the first correction the distance left is estimated from the contraction
             // these factors have shown: small enough, the step ends on this iterate.
             let converged_at_first = previous.is_none()
-                && ws.contraction.is_some_and(|r| r < 1.0 && r / (1.0 - r) * norm < tol);
+                && ws
+                    .contraction
+                    .is_some_and(|r| r < 1.0 && r / (1.0 - r) * norm < tol);
             if let Some(rate) = rate
                 && (rate >= 1.0
                     || rate.powi((NEWTON_MAX_ITERATIONS - k) as i32) / (1.0 - rate) * norm > tol)

@@ -1,4 +1,4 @@
-//! The BDF integrator on the classic stiff problems, against published reference solutions
+//! The BDF integrator on the classic stiff problems (Robertson, Van der Pol, HIRES), against published reference solutions
 //! (the IVP Test Set of Mazzia and Magherini, computed by RADAU at 1e-18), and on problems with
 //! exact solutions.
 use super::bdf::{EVENT_TIME_TOLERANCE, JUMP_MARGIN};
@@ -30,6 +30,27 @@ impl OdeSystem for VanDerPol {
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
         dy[0] = y[1];
         dy[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / 1e-6;
+        Ok(())
+    }
+}
+
+/// HIRES: the High Irradiance RESponse of plant photomorphogenesis, 8 reactions (Schaefer 1975;
+/// Hairer and Wanner, Solving ODE II, IV.10; the IVP Test Set's `hires`).
+struct Hires;
+impl OdeSystem for Hires {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        8
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        dy[0] = -1.71 * y[0] + 0.43 * y[1] + 8.32 * y[2] + 0.0007;
+        dy[1] = 1.71 * y[0] - 8.75 * y[1];
+        dy[2] = -10.03 * y[2] + 0.43 * y[3] + 0.035 * y[4];
+        dy[3] = 8.32 * y[1] + 1.71 * y[2] - 1.12 * y[3];
+        dy[4] = -1.745 * y[4] + 0.43 * y[5] + 0.43 * y[6];
+        dy[5] = -280.0 * y[5] * y[7] + 0.69 * y[3] + 1.71 * y[4] - 0.43 * y[5] + 0.69 * y[6];
+        dy[6] = 280.0 * y[5] * y[7] - 1.81 * y[6];
+        dy[7] = -dy[6];
         Ok(())
     }
 }
@@ -89,6 +110,31 @@ fn robertson_matches_the_reference_at_40_and_1e11() {
     ];
     let e = relative_error(&y, &at_1e11);
     assert!(e < 1e-4, "t = 1e11: {y:?}, relative error {e:e}");
+}
+
+/// The Test Set's reference at t = 321.8122 (RADAU5 in quadruple precision): each component to
+/// 1e-6 of itself at rtol 1e-8 (1.2e-7 measured), with a Jacobian per 70 steps.
+#[test]
+fn hires_matches_the_reference_at_321_8122() {
+    let bdf = Bdf::with_tolerances(1e-8, 1e-12);
+    let mut ws = bdf.workspace(8);
+    let mut y = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0057];
+    let stats = bdf
+        .integrate(&mut Hires, 0.0, 321.8122, &mut y, &mut ws)
+        .unwrap();
+    let reference = [
+        0.7371312573325668e-3,
+        0.1442485726316185e-3,
+        0.5888729740967575e-4,
+        0.1175651343283149e-2,
+        0.2386356198831331e-2,
+        0.6238968252742796e-2,
+        0.2849998395185769e-2,
+        0.2850001604814231e-2,
+    ];
+    let e = relative_error(&y, &reference);
+    assert!(e < 1e-6, "{y:?}, relative error {e:e}");
+    assert!(stats.jacobian_evals * 20 < stats.accepted, "{stats:?}");
 }
 
 #[test]
