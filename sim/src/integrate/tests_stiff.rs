@@ -1,6 +1,6 @@
-//! The BDF integrator on the classic stiff problems (Robertson, Van der Pol, HIRES), against published reference solutions
-//! (the IVP Test Set of Mazzia and Magherini, computed by RADAU at 1e-18), and on problems with
-//! exact solutions.
+//! The BDF integrator on the classic stiff problems (Robertson, Van der Pol, HIRES), against
+//! published reference solutions (the IVP Test Set of Mazzia and Magherini, computed by RADAU
+//! at 1e-18), and on problems with exact solutions.
 use super::bdf::{EVENT_TIME_TOLERANCE, JUMP_MARGIN};
 use super::*;
 use std::convert::Infallible;
