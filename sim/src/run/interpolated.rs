@@ -80,7 +80,7 @@ pub(super) fn integrate(
 /// full one, the normal-creep loop too), so that the step's end needs no evaluation of its own:
 /// neither for the event functions nor for its sample. The evaluation at the Newton iteration's
 /// last iterate stands for the accepted state's: they differ by the final Newton correction,
-/// at most of the order of the error tolerance (about 1e-9 m and 1e-8 m/s at rtol 1e-6, where
+/// at most of the order of the error tolerance (about 1e-8 m and 1e-7 m/s by default, where
 /// the step ended after one iteration; far less after two), while a fresh evaluation costs as
 /// much as a Newton iteration. Against rtol 1e-9 references the wheel forces are as close as
 /// with fresh evaluations (docs/performance.md).
