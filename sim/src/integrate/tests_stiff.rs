@@ -488,3 +488,20 @@ fn a_step_just_short_of_a_jump_is_stretched_onto_it() {
     assert_eq!(ws.stats.discontinuities, 1, "{:?}", ws.stats);
     assert_eq!(ends[2], 0.3 + 1e-13, "{ends:?}");
 }
+
+/// An iterate taken after one correction is within the Newton tolerance of the formula's
+/// solution: its error estimate stands, and the error test rejects few steps (Robertson to
+/// t = 40 at rtol 1e-6: 5 of 152; an iterate judged by the wrong estimate costs 39 of 224).
+#[test]
+fn steps_ended_after_one_newton_correction_pass_their_error_test() {
+    let bdf = Bdf::with_tolerances(1e-6, 1e-10);
+    let mut ws = bdf.workspace(3);
+    let mut y = [1.0, 0.0, 0.0];
+    let stats = bdf
+        .integrate(&mut Robertson, 0.0, 40.0, &mut y, &mut ws)
+        .unwrap();
+    assert!(stats.rejected * 10 < stats.accepted, "{stats:?}");
+    let at_40 = [0.7158270687193262, 9.185534764557e-6, 0.2841637457458];
+    let e = relative_error(&y, &at_40);
+    assert!(e < 1e-4, "t = 40: {y:?}, relative error {e:e}");
+}
