@@ -12,10 +12,9 @@
 //! iteration stops when its estimated distance from the formula's solution is below
 //! [`NEWTON_TOLERANCE`] of the error test's tolerance, after its first correction if the
 //! contraction measured since the last factorisation says so (CVODE's rule, Hindmarsh et al.,
-//! ACM TOMS 31, 2005). Error
-//! estimate: error_const_k times the correction; order and step chosen from the estimates at
-//! orders k - 1, k, k + 1 after k + 1 steps of equal size. Dense output is the interpolating
-//! polynomial itself.
+//! ACM TOMS 31, 2005). Error estimate: error_const_k times the correction; order and step
+//! chosen from the estimates at orders k - 1, k, k + 1 after k + 1 steps of equal size. Dense
+//! output is the interpolating polynomial itself.
 //!
 //! Events: the system's event functions g (contact gaps) are compared after each accepted step;
 //! an onset g_i > 0 -> g_i <= 0 inside the step is located on the dense output (Illinois

@@ -113,7 +113,8 @@ fn robertson_matches_the_reference_at_40_and_1e11() {
 }
 
 /// The Test Set's reference at t = 321.8122 (RADAU5 in quadruple precision): each component to
-/// 1e-6 of itself at rtol 1e-8 (1.2e-7 measured), with a Jacobian per 70 steps.
+/// 1e-6 of itself at rtol 1e-8 (1.2e-7 measured), with at most a Jacobian per 20 steps (one
+/// per 70 measured).
 #[test]
 fn hires_matches_the_reference_at_321_8122() {
     let bdf = Bdf::with_tolerances(1e-8, 1e-12);

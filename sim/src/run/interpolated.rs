@@ -82,8 +82,8 @@ pub(super) fn integrate(
 /// last iterate stands for the accepted state's: they differ by the final Newton correction,
 /// at most of the order of the error tolerance (about 1e-8 m and 1e-7 m/s by default, where
 /// the step ended after one iteration; far less after two), while a fresh evaluation costs as
-/// much as a Newton iteration. Against rtol 1e-9 references the wheel forces are as close as
-/// with fresh evaluations (docs/performance.md).
+/// much as a Newton iteration. The wheel forces' error against rtol 1e-9 references stayed
+/// what it was with the iterate a thousandth of the tolerance away (docs/performance.md).
 struct SteppedOde<'a> {
     inner: VehicleOde<'a>,
     /// The time of the last `rhs` (NaN: an `events` evaluation came after it).
