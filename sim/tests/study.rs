@@ -279,10 +279,17 @@ fn bw_wheelsets_slip_by_the_rigid_wheelset_kinematics() {
         "{}",
         report.max_constraint_residual
     );
-    // Independent of the rest: the outer front wheel flanges, the creep forces are bounded by f N.
+    // Independent of the rest: the outer front wheel flanges, the creep forces are bounded by f N:
+    // by f times the creep law's load, which is within the normal-creep loop's tolerance of the
+    // multiplier N at the step ends; twice that between them, where the outputs are interpolated.
     for s in &steady {
         for w in &s.wheels {
-            assert!(w.fx_tread.hypot(w.fy_tread) <= 0.3 * w.n_tread * (1.0 + 1e-9));
+            let load = w.n_tread + 2.0 * sim::vehicle::NORMAL_FORCE_TOLERANCE;
+            assert!(
+                w.fx_tread.hypot(w.fy_tread) <= 0.3 * load,
+                "t {}: {w:?}",
+                s.t
+            );
         }
     }
 }

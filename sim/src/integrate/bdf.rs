@@ -8,7 +8,8 @@
 //! new spacing (`change_differences`), an accepted step updates it with the Newton correction.
 //! Each step solves the implicit formula by a simplified Newton iteration on (I - c J) with
 //! c = h / alpha_k; the Jacobian J (finite differences) is kept across steps and recomputed only
-//! when Newton fails to converge with a stale one, the LU factors whenever c changes. The
+//! when Newton fails to converge with a stale one or converges slowly with it (see
+//! [`JACOBIAN_REFRESH_RATE`]), the LU factors whenever c changes. The
 //! iteration stops when its estimated distance from the formula's solution is below
 //! [`NEWTON_TOLERANCE`] of the error test's tolerance, after its first correction if the
 //! contraction measured since the last factorisation says so (CVODE's rule, Hindmarsh et al.,
@@ -39,6 +40,16 @@ const NEWTON_MAX_ITERATIONS: usize = 4;
 /// uses 0.1; SciPy's and Hairer's sqrt(rtol), 1e-3 at rtol 1e-6, took a new Jacobian twice as
 /// often for the same error: docs/performance.md).
 const NEWTON_TOLERANCE: f64 = 0.05;
+/// A stale Jacobian is formed again before the next step when the accepted step's Newton
+/// iteration contracted more slowly than this, once it has served as many steps as a Jacobian
+/// costs evaluations (one per active component, plus one). At this rate the first correction
+/// cannot end the iteration (that needs rate / (1 - rate) times its norm below
+/// [`NEWTON_TOLERANCE`], and its norm is of the order of the error estimate), so every step
+/// takes a second evaluation: after that many steps a new Jacobian has paid for itself. (A
+/// fresh Jacobian contracts by 1e-4 to 1e-3 on the bogies; one formed in the curve's entry
+/// and kept through steady curving, by 0.1 to 0.4. The rule is gentler than Hairer's RADAU5,
+/// which forms a new one whenever the rate exceeds 1e-3.)
+const JACOBIAN_REFRESH_RATE: f64 = 0.1;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// A step ends this long before a jump of f ([`OdeSystem::next_discontinuity`]): f must take
@@ -112,6 +123,9 @@ pub struct BdfWorkspace {
     lu_valid: bool,
     /// The largest Newton contraction rate measured with the current factors.
     contraction: Option<f64>,
+    /// Steps accepted since the Jacobian was formed, and whether the next step forms it first.
+    jacobian_age: usize,
+    refresh_jacobian: bool,
     /// The last step ended just before a jump of f: the next one starts the history again.
     restart_pending: bool,
     y_predict: Vec<f64>,
@@ -381,6 +395,8 @@ impl Bdf {
         }
         ws.stats.jacobian_evals += 1;
         ws.jacobian_current = true;
+        ws.jacobian_age = 0;
+        ws.refresh_jacobian = false;
         ws.lu_valid = false;
         Ok(())
     }
@@ -495,6 +511,10 @@ impl Bdf {
     ) -> Result<(), IntegrateError<S::Error>> {
         let n = ws.n;
         let tol = self.newton_tolerance();
+        if ws.refresh_jacobian {
+            let t = ws.t;
+            self.jacobian(sys, t, ws)?;
+        }
         loop {
             if ws.stats.accepted + ws.stats.rejected >= self.max_steps {
                 return Err(IntegrateError::MaxSteps {
@@ -541,11 +561,14 @@ impl Bdf {
                 ws.contraction = None;
             }
             match self.newton(sys, t_new, c, tol, ws) {
-                Newton::Converged(iterations) => {
+                Newton::Converged { iterations, rate } => {
                     if self.accept_or_shrink(ws, iterations) {
                         ws.t = t_new;
                         ws.stats.accepted += 1;
                         self.after_accept(ws, iterations);
+                        ws.jacobian_age += 1;
+                        ws.refresh_jacobian = rate.is_some_and(|r| r > JACOBIAN_REFRESH_RATE)
+                            && ws.jacobian_age > ws.active.len();
                         // The history starts again with the next step: until then it is
                         // this step's interpolant.
                         ws.restart_pending = lands_on_jump;
@@ -639,7 +662,10 @@ impl Bdf {
             }
             if norm == 0.0 || converged_at_first || rate.is_some_and(|r| r / (1.0 - r) * norm < tol)
             {
-                return Newton::Converged(k + 1);
+                return Newton::Converged {
+                    iterations: k + 1,
+                    rate,
+                };
             }
             previous = Some(norm);
         }
@@ -734,7 +760,11 @@ fn safety(iterations: usize) -> f64 {
 }
 
 enum Newton {
-    Converged(usize),
+    /// With the rate of its last pair of corrections (none after one correction).
+    Converged {
+        iterations: usize,
+        rate: Option<f64>,
+    },
     Diverged,
     TrialFailed,
 }
@@ -770,6 +800,8 @@ impl Integrator for Bdf {
             piv: vec![0; n],
             lu_valid: false,
             contraction: None,
+            jacobian_age: 0,
+            refresh_jacobian: false,
             restart_pending: false,
             y_predict: vec![0.0; n],
             psi: vec![0.0; n],

@@ -210,6 +210,46 @@ fn a_linear_problem_takes_one_newton_iteration_per_step() {
     }
 }
 
+/// y' = lambda(t) (y - cos t) - sin t, solution cos t, with a stiffness that grows a
+/// thousandfold over the interval (lambda from -1e3 to -1e6): a Jacobian kept for long
+/// contracts Newton's iteration ever more slowly before it diverges.
+struct Stiffening;
+fn stiffness(t: f64) -> f64 {
+    -(10f64).powf(3.0 + 0.3 * t)
+}
+impl OdeSystem for Stiffening {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        dy[0] = stiffness(t) * (y[0] - t.cos()) - t.sin();
+        Ok(())
+    }
+}
+
+/// A Jacobian that lets Newton contract only slowly (rate above 0.1) is formed again once it
+/// has served as many steps as it cost evaluations, rather than kept until Newton diverges:
+/// 2.08 Newton evaluations per step (49 Jacobians), 2.58 with the Jacobian kept (26).
+#[test]
+fn a_slowly_contracting_jacobian_is_formed_again() {
+    let bdf = Bdf::with_tolerances(1e-6, 1e-9);
+    let mut ws = bdf.workspace(1);
+    let mut y = [1.0];
+    let stats = bdf
+        .integrate(&mut Stiffening, 0.0, 10.0, &mut y, &mut ws)
+        .unwrap();
+    let newton = stats.evaluations - stats.jacobian_evals * 2 - 1;
+    let per_step = newton as f64 / (stats.accepted + stats.rejected) as f64;
+    assert!(per_step < 2.3, "{per_step} evaluations per step: {stats:?}");
+    assert!(
+        (y[0] - 10f64.cos()).abs() < 1e-5,
+        "{} against {}",
+        y[0],
+        10f64.cos()
+    );
+}
+
 /// A right-hand side that fails at a trial point is a shorter retry, not the end: y' = -y that
 /// refuses to be evaluated beyond y < 0.2 ... it never needs to go there, but the first trial
 /// step of 0.9 lands beyond t = 1.6 (y = 0.2) and fails.

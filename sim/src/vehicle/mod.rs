@@ -47,10 +47,13 @@ use nalgebra::{Matrix3, Vector3};
 use std::cell::RefCell;
 use std::fmt;
 
-/// The normal-creep loop stops when no tread normal force changes by more than this (N).
-pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-6;
+/// The normal-creep loop stops when no tread normal force changes by more than this (N): a
+/// 4e8th of the 40 to 45 kN static loads, below the 0.01 N the result files print. Against
+/// 1e-6 N, 20 % fewer loop iterations (BA 4.35 -> 3.47 per evaluation) with the wheel forces'
+/// error against the rtol 1e-9 references unchanged to two digits (docs/performance.md).
+pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-4;
 /// Iteration limit of the normal-creep loop (it contracts by 0.01 to 0.02 per iteration; from
-/// the 1 to 40 N by which a new step's state moves the loads it takes 3 to 5).
+/// the 1 to 40 N by which a new step's state moves the loads it takes 3 to 4).
 pub const MAX_LOOP_ITERATIONS: usize = 60;
 /// The wheels must stand over their rails at the model's reference pose to this (m).
 const WHEEL_PLACEMENT_TOLERANCE: f64 = 1e-3;
