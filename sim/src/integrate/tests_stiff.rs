@@ -86,6 +86,9 @@ fn relative_error(y: &[f64], reference: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Robertson's solution at t = 40 (the IVP Test Set's reference).
+const ROBERTSON_AT_40: [f64; 3] = [0.7158270687193262, 9.185534764557e-6, 0.2841637457458];
+
 #[test]
 fn robertson_matches_the_reference_at_40_and_1e11() {
     let bdf = Bdf::with_tolerances(1e-8, 1e-14);
@@ -94,8 +97,7 @@ fn robertson_matches_the_reference_at_40_and_1e11() {
     let stats = bdf
         .integrate(&mut Robertson, 0.0, 40.0, &mut y, &mut ws)
         .unwrap();
-    let at_40 = [0.7158270687193262, 9.185534764557e-6, 0.2841637457458];
-    let e = relative_error(&y, &at_40);
+    let e = relative_error(&y, &ROBERTSON_AT_40);
     assert!(e < 1e-6, "t = 40: {y:?}, relative error {e:e}");
     // Jacobians are reused across steps: far fewer than steps.
     assert!(stats.jacobian_evals * 5 < stats.accepted, "{stats:?}");
@@ -542,7 +544,6 @@ fn steps_ended_after_one_newton_correction_pass_their_error_test() {
         .integrate(&mut Robertson, 0.0, 40.0, &mut y, &mut ws)
         .unwrap();
     assert!(stats.rejected * 10 < stats.accepted, "{stats:?}");
-    let at_40 = [0.7158270687193262, 9.185534764557e-6, 0.2841637457458];
-    let e = relative_error(&y, &at_40);
+    let e = relative_error(&y, &ROBERTSON_AT_40);
     assert!(e < 1e-4, "t = 40: {y:?}, relative error {e:e}");
 }
