@@ -152,6 +152,17 @@ pub fn inverse_norm1_estimate(
     est.max(alt)
 }
 
+/// No NaN or infinity in `v`: by the exponent bits, without an early exit, so that the test of
+/// a whole buffer vectorises (an evaluation checks a few thousand entries).
+pub fn all_finite(v: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let mut any = 0u64;
+    for x in v {
+        any |= u64::from(x.to_bits() & EXPONENT == EXPONENT);
+    }
+    any == 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,5 +244,26 @@ mod tests {
         }
         let mut indefinite = vec![1.0, 2.0, 2.0, 1.0];
         assert_eq!(cholesky(&mut indefinite, 2), Err(1));
+    }
+
+    #[test]
+    fn all_finite_finds_every_nan_and_infinity() {
+        let finite = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE / 4.0,
+            f64::MAX,
+            f64::MIN,
+            1.5e-300,
+        ];
+        assert!(all_finite(&finite));
+        assert!(all_finite(&[]));
+        for bad in [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for at in 0..finite.len() {
+                let mut v = finite;
+                v[at] = bad;
+                assert!(!all_finite(&v), "{bad} at {at}");
+            }
+        }
     }
 }

@@ -959,12 +959,8 @@ impl Reducer {
         for (v, &r) in self.rhs_m[..ma].iter().zip(&self.jac.rows) {
             self.out.lambda[r] = *v;
         }
-        if !self
-            .out
-            .qdd
-            .iter()
-            .chain(self.out.lambda.iter())
-            .all(|v| v.is_finite())
+        if !(dense::all_finite(self.out.qdd.as_slice())
+            && dense::all_finite(self.out.lambda.as_slice()))
         {
             return Err(ConstraintError::NonFinite {
                 t,

@@ -1,6 +1,7 @@
 //! The full constraint set of a run: the model's compiled constraints followed by the runtime
 //! ones, evaluated into one set of nalgebra buffers sized once.
 
+use super::dense::all_finite;
 use super::error::ConstraintError;
 use super::runtime::{ConstraintContext, ConstraintRows, RuntimeConstraint};
 use model_api::{ConstraintEval, Dynamics, Inputs, SensorKinematics};
@@ -191,14 +192,11 @@ impl ConstraintStack {
         }
         if mm > 0 {
             sys.model.constraints(x, &mut self.model_eval);
-            for i in 0..mm {
-                self.phi[i] = self.model_eval.phi[i];
-                self.phi_t[i] = self.model_eval.phi_t[i];
-                self.gamma[i] = self.model_eval.gamma[i];
-                for j in 0..n {
-                    self.phi_q[(i, j)] = self.model_eval.phi_q[i * n + j];
-                }
-            }
+            let e = &self.model_eval;
+            self.phi.as_mut_slice()[..mm].copy_from_slice(&e.phi[..mm]);
+            self.phi_t.as_mut_slice()[..mm].copy_from_slice(&e.phi_t[..mm]);
+            self.gamma.as_mut_slice()[..mm].copy_from_slice(&e.gamma[..mm]);
+            rows_into(&mut self.phi_q, 0, &e.phi_q[..mm * n]);
         }
         if !sys.runtime.is_empty() {
             if !self.sensors.is_empty() {
@@ -223,21 +221,16 @@ impl ConstraintStack {
                 );
                 r0 += k;
             }
-            for r in 0..r0 {
-                let i = mm + r;
-                self.phi[i] = self.rt_phi[r];
-                self.phi_t[i] = self.rt_phi_t[r];
-                self.gamma[i] = self.rt_gamma[r];
-                for j in 0..n {
-                    self.phi_q[(i, j)] = self.rt_phi_q[r * n + j];
-                }
-            }
+            let rows = mm..mm + r0;
+            self.phi.as_mut_slice()[rows.clone()].copy_from_slice(&self.rt_phi[..r0]);
+            self.phi_t.as_mut_slice()[rows.clone()].copy_from_slice(&self.rt_phi_t[..r0]);
+            self.gamma.as_mut_slice()[rows].copy_from_slice(&self.rt_gamma[..r0]);
+            rows_into(&mut self.phi_q, mm, &self.rt_phi_q[..r0 * n]);
         }
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(self.phi.as_slice())
-            && finite(self.phi_q.as_slice())
-            && finite(self.phi_t.as_slice())
-            && finite(self.gamma.as_slice()))
+        if !(all_finite(self.phi.as_slice())
+            && all_finite(self.phi_q.as_slice())
+            && all_finite(self.phi_t.as_slice())
+            && all_finite(self.gamma.as_slice()))
         {
             return Err(ConstraintError::NonFinite {
                 t: x.t,
@@ -245,6 +238,18 @@ impl ConstraintStack {
             });
         }
         Ok(())
+    }
+}
+
+/// Rows of `src` (row-major, `dst.ncols()` wide) into `dst` from row `first` on.
+fn rows_into(dst: &mut DMatrix<f64>, first: usize, src: &[f64]) {
+    let (m, n) = dst.shape();
+    let dst = dst.as_mut_slice();
+    for (r, row) in src.chunks_exact(n).enumerate() {
+        // column-major: entry (i, j) at j m + i
+        for (j, &v) in row.iter().enumerate() {
+            dst[j * m + first + r] = v;
+        }
     }
 }
 
@@ -275,8 +280,7 @@ impl MassAndForces {
         for ((r, f), b) in self.rhs.iter_mut().zip(&self.forces).zip(&self.bias) {
             *r = f - b;
         }
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(self.mass.as_slice()) && finite(self.rhs.as_slice())) {
+        if !(all_finite(self.mass.as_slice()) && all_finite(self.rhs.as_slice())) {
             return Err(ConstraintError::NonFinite {
                 t: x.t,
                 what: "mass matrix or forces",

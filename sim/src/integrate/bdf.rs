@@ -630,7 +630,7 @@ impl Bdf {
         let mut previous: Option<f64> = None;
         for k in 0..NEWTON_MAX_ITERATIONS {
             ws.stats.evaluations += 1;
-            let ok = sys.rhs(t_new, &ws.y, &mut ws.f).is_ok() && ws.f.iter().all(|v| v.is_finite());
+            let ok = sys.rhs(t_new, &ws.y, &mut ws.f).is_ok() && dense::all_finite(&ws.f);
             if !ok {
                 ws.stats.failed_stages += 1;
                 return Newton::TrialFailed;
