@@ -88,7 +88,20 @@ pub struct FactoredPhiU {
     x: Vec<f64>,
     y: Vec<f64>,
     pub condition: f64,
+    /// The A_u of the last estimate of `||A_u^-1||_1` (column-major), its rows and columns, and
+    /// the estimate: nearby factorisations bound theirs from it (see [`FactoredPhiU::factor`]).
+    reference: Vec<f64>,
+    reference_rows: Vec<usize>,
+    reference_columns: Vec<usize>,
+    reference_inverse_norm: f64,
 }
+
+/// A factorisation whose A_u is within this fraction of `1 / ||A_u0^-1||` of the last estimated
+/// one, A_u0, takes the perturbation bound `||A_u^-1|| <= ||A_u0^-1|| / (1 - ||A_u0^-1|| ||E||)`,
+/// E = A_u - A_u0, instead of an estimate of its own: at most 11 % above the reference's, where
+/// the partition's rules act on factors of 10 and more. The estimate costs more than the LU
+/// factorisation itself, and consecutive evaluations move A_u by 1e-6 or less.
+const CONDITION_REUSE: f64 = 0.1;
 
 impl FactoredPhiU {
     pub fn new(m_all: usize) -> Self {
@@ -99,6 +112,10 @@ impl FactoredPhiU {
             x: vec![0.0; m_all],
             y: vec![0.0; m_all],
             condition: f64::INFINITY,
+            reference: vec![0.0; m_all * m_all],
+            reference_rows: Vec::with_capacity(m_all),
+            reference_columns: Vec::with_capacity(m_all),
+            reference_inverse_norm: f64::INFINITY,
         }
     }
 
@@ -109,21 +126,55 @@ impl FactoredPhiU {
     /// shrinks against A_v (a 1 x 1 A_u always has condition 1), while what matters is the size
     /// of `Phi_u^-1 Phi_v` and of the Newton steps. The estimator gives a lower bound of
     /// `||A_u^-1||_1`, so kappa is an estimate of cond_1, not a bound.
+    ///
+    /// Near the A_u of the last estimate the bound of [`CONDITION_REUSE`] takes its place.
     pub fn factor(&mut self, jac: &ScaledJacobian, dependent: &[usize]) -> f64 {
         let m = jac.m;
         self.m = m;
+        let same_block = self.reference_rows == jac.rows && self.reference_columns == dependent;
+        // ||A_u - A_u0||_1, the largest column sum
+        let mut change = 0.0f64;
         for (c, &j) in dependent.iter().enumerate() {
-            self.lu[c * m..(c + 1) * m].copy_from_slice(&jac.a[j * m..(j + 1) * m]);
+            let column = &jac.a[j * m..(j + 1) * m];
+            if same_block {
+                let reference = &self.reference[c * m..(c + 1) * m];
+                let sum: f64 = column
+                    .iter()
+                    .zip(reference)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum();
+                change = change.max(sum);
+            }
+            self.lu[c * m..(c + 1) * m].copy_from_slice(column);
         }
         let lu = &mut self.lu[..m * m];
         self.condition = if dense::lu_factor(lu, m, &mut self.piv).is_err() {
             f64::INFINITY
         } else {
-            let inv = dense::inverse_norm1_estimate(lu, m, &self.piv, &mut self.x, &mut self.y);
+            let inv0 = self.reference_inverse_norm;
+            let inv = if same_block && inv0 * change <= CONDITION_REUSE {
+                inv0 / (1.0 - inv0 * change)
+            } else {
+                let inv = dense::inverse_norm1_estimate(lu, m, &self.piv, &mut self.x, &mut self.y);
+                self.remember(jac, dependent, inv);
+                inv
+            };
             let c = jac.norm1 * inv;
             if c.is_finite() { c } else { f64::INFINITY }
         };
         self.condition
+    }
+
+    /// A_u and its estimated `||A_u^-1||_1` as the reference of the next factorisations.
+    fn remember(&mut self, jac: &ScaledJacobian, dependent: &[usize], inverse_norm: f64) {
+        let m = jac.m;
+        for (c, &j) in dependent.iter().enumerate() {
+            self.reference[c * m..(c + 1) * m].copy_from_slice(&jac.a[j * m..(j + 1) * m]);
+        }
+        self.reference_rows.clone_from(&jac.rows);
+        self.reference_columns.clear();
+        self.reference_columns.extend_from_slice(dependent);
+        self.reference_inverse_norm = inverse_norm;
     }
 
     /// `Phi_u x = b` in place: `b` in active-row order (constraint units), `x` in the order of
@@ -169,5 +220,60 @@ impl FactoredPhiU {
             .filter(|&i| w[i].abs() > 1e-6)
             .map(|i| jac.rows[i])
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3 x 3 scaled Jacobian with every column dependent.
+    fn jacobian(a: [f64; 9]) -> ScaledJacobian {
+        let mut jac = ScaledJacobian::new(3, 3);
+        jac.a.copy_from_slice(&a);
+        jac.norm1 = dense::norm1(&jac.a, 3, 3);
+        jac
+    }
+
+    fn fresh_condition(jac: &ScaledJacobian) -> f64 {
+        FactoredPhiU::new(3).factor(jac, &[0, 1, 2])
+    }
+
+    #[test]
+    fn a_nearby_factorisation_bounds_its_condition_from_the_last_estimate() {
+        let a = [1.0, 0.2, -0.3, 0.1, 0.8, 0.4, -0.5, 0.3, 0.6];
+        let mut phi_u = FactoredPhiU::new(3);
+        let reference = phi_u.factor(&jacobian(a), &[0, 1, 2]);
+        assert_eq!(reference, fresh_condition(&jacobian(a)));
+
+        let mut nearby = a;
+        nearby[4] += 1e-7;
+        let near = jacobian(nearby);
+        let bounded = phi_u.factor(&near, &[0, 1, 2]);
+        let estimated = fresh_condition(&near);
+        // the bound, not an estimate: ||A|| ||A_u0^-1|| / (1 - ||A_u0^-1|| ||E||), E one entry
+        let inverse0 = reference / jacobian(a).norm1;
+        let change = (nearby[4] - a[4]).abs();
+        let bound = near.norm1 * inverse0 / (1.0 - inverse0 * change);
+        assert!((bounded - bound).abs() <= 1e-12 * bound, "{bounded} {bound}");
+        assert!(bounded >= estimated, "{bounded} {estimated}");
+        assert!(bounded < 1.001 * estimated, "{bounded} {estimated}");
+        // the factors are those of the new matrix all the same
+        let mut x = [1.0, 2.0, 3.0];
+        phi_u.solve(&near, &[0, 1, 2], &mut x);
+        let ax: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| nearby[j * 3 + i] * x[j]).sum())
+            .collect();
+        for (i, v) in ax.iter().enumerate() {
+            assert!((v - (i + 1) as f64).abs() < 1e-12, "{ax:?}");
+        }
+
+        // far from the reference, or over other columns: estimated again
+        let mut far = a;
+        far[0] = 0.05;
+        let far = jacobian(far);
+        assert_eq!(phi_u.factor(&far, &[0, 1, 2]), fresh_condition(&far));
+        let swapped = phi_u.factor(&far, &[1, 0, 2]);
+        assert_eq!(swapped, FactoredPhiU::new(3).factor(&far, &[1, 0, 2]));
     }
 }
