@@ -88,11 +88,10 @@ pub struct FactoredPhiU {
     x: Vec<f64>,
     y: Vec<f64>,
     pub condition: f64,
-    /// The A_u of the last estimate of `||A_u^-1||_1` (column-major), its rows and columns, and
-    /// the estimate: nearby factorisations bound theirs from it (see [`FactoredPhiU::factor`]).
+    /// The A_u of the last estimate of `||A_u^-1||_1` (column-major), its order, and the
+    /// estimate: nearby factorisations bound theirs from it (see [`FactoredPhiU::factor`]).
     reference: Vec<f64>,
-    reference_rows: Vec<usize>,
-    reference_columns: Vec<usize>,
+    reference_order: Option<usize>,
     reference_inverse_norm: f64,
 }
 
@@ -113,8 +112,7 @@ impl FactoredPhiU {
             y: vec![0.0; m_all],
             condition: f64::INFINITY,
             reference: vec![0.0; m_all * m_all],
-            reference_rows: Vec::with_capacity(m_all),
-            reference_columns: Vec::with_capacity(m_all),
+            reference_order: None,
             reference_inverse_norm: f64::INFINITY,
         }
     }
@@ -131,12 +129,13 @@ impl FactoredPhiU {
     pub fn factor(&mut self, jac: &ScaledJacobian, dependent: &[usize]) -> f64 {
         let m = jac.m;
         self.m = m;
-        let same_block = self.reference_rows == jac.rows && self.reference_columns == dependent;
-        // ||A_u - A_u0||_1, the largest column sum
+        // ||A_u - A_u0||_1, the largest column sum (the bound holds for any two matrices of one
+        // order; other rows or columns than the reference's are simply far from it)
+        let same_order = self.reference_order == Some(m);
         let mut change = 0.0f64;
         for (c, &j) in dependent.iter().enumerate() {
             let column = &jac.a[j * m..(j + 1) * m];
-            if same_block {
+            if same_order {
                 let reference = &self.reference[c * m..(c + 1) * m];
                 let sum: f64 = column
                     .iter()
@@ -152,7 +151,7 @@ impl FactoredPhiU {
             f64::INFINITY
         } else {
             let inv0 = self.reference_inverse_norm;
-            let inv = if same_block && inv0 * change <= CONDITION_REUSE {
+            let inv = if same_order && inv0 * change <= CONDITION_REUSE {
                 inv0 / (1.0 - inv0 * change)
             } else {
                 let inv = dense::inverse_norm1_estimate(lu, m, &self.piv, &mut self.x, &mut self.y);
@@ -171,9 +170,7 @@ impl FactoredPhiU {
         for (c, &j) in dependent.iter().enumerate() {
             self.reference[c * m..(c + 1) * m].copy_from_slice(&jac.a[j * m..(j + 1) * m]);
         }
-        self.reference_rows.clone_from(&jac.rows);
-        self.reference_columns.clear();
-        self.reference_columns.extend_from_slice(dependent);
+        self.reference_order = Some(m);
         self.reference_inverse_norm = inverse_norm;
     }
 
@@ -255,7 +252,10 @@ mod tests {
         let inverse0 = reference / jacobian(a).norm1;
         let change = (nearby[4] - a[4]).abs();
         let bound = near.norm1 * inverse0 / (1.0 - inverse0 * change);
-        assert!((bounded - bound).abs() <= 1e-12 * bound, "{bounded} {bound}");
+        assert!(
+            (bounded - bound).abs() <= 1e-12 * bound,
+            "{bounded} {bound}"
+        );
         assert!(bounded >= estimated, "{bounded} {estimated}");
         assert!(bounded < 1.001 * estimated, "{bounded} {estimated}");
         // the factors are those of the new matrix all the same
