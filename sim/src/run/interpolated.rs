@@ -66,7 +66,6 @@ pub(super) fn integrate(
         rhs_t: f64::NAN,
         evaluated_t: f64::NAN,
         evaluated_y: vec![0.0; y.len()],
-        dydt: vec![0.0; y.len()],
     };
     if let Err(e) = bdf.start(&mut ode, 0.0, y, &mut iw) {
         return failure(e);
@@ -91,7 +90,6 @@ struct SteppedOde<'a> {
     /// The state the workspace's evaluation stands for (NaN time: none).
     evaluated_t: f64,
     evaluated_y: Vec<f64>,
-    dydt: Vec<f64>,
 }
 
 impl SteppedOde<'_> {
@@ -133,16 +131,18 @@ impl OdeSystem for SteppedOde<'_> {
     fn event_count(&self) -> usize {
         self.inner.event_count()
     }
+    /// At a step's end the evaluation there serves; elsewhere (the points at which an onset is
+    /// located inside a step) the gaps need only the assembled positions and the contact
+    /// state, not the normal-creep loop, and nothing reuses that evaluation.
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), VehicleError> {
-        if !self.evaluated_at(t, y) {
-            self.evaluated_t = f64::NAN;
-            self.rhs_t = f64::NAN;
-            let vehicle = self.inner.vehicle;
-            vehicle.accelerations(self.inner.ws, t, y, &mut self.dydt)?;
-            self.remember(t, y);
+        let vehicle = self.inner.vehicle;
+        if self.evaluated_at(t, y) {
+            vehicle.event_functions_of(self.inner.ws, g);
+            return Ok(());
         }
-        self.inner.vehicle.event_functions_of(self.inner.ws, g);
-        Ok(())
+        self.evaluated_t = f64::NAN;
+        self.rhs_t = f64::NAN;
+        vehicle.event_functions(self.inner.ws, t, y, g)
     }
 }
 
@@ -616,18 +616,17 @@ mod tests {
             rhs_t: f64::NAN,
             evaluated_t: f64::NAN,
             evaluated_y: vec![0.0; n],
-            dydt: vec![0.0; n],
         };
         assert_eq!(ode.dim(), n);
         assert!(!ode.evaluated_at(0.0, &y));
         let mut gaps = vec![0.0; ode.event_count()];
         ode.events(0.01, &y, &mut gaps).unwrap();
         assert!(gaps.iter().all(|g| *g > 0.0), "{gaps:?}");
-        assert!(ode.evaluated_at(0.01, &y));
-        assert!(!ode.evaluated_at(0.02, &y));
+        // Event functions away from a step's end: an evaluation without the loop, which
+        // stands for no state.
+        assert!(!ode.evaluated_at(0.01, &y));
         let mut moved = y.clone();
         moved[0] += 1e-9;
-        assert!(!ode.evaluated_at(0.01, &moved));
         let mut dydt = vec![0.0; n];
         ode.rhs(0.01, &y, &mut dydt).unwrap();
         assert!(!ode.evaluated_at(0.01, &y));
