@@ -75,8 +75,8 @@ pub(super) fn integrate(
     status
 }
 
-/// The vehicle's ODE that remembers where the vehicle was last evaluated (each evaluation is a
-/// full one, the normal-creep loop too), so that the step's end needs no evaluation of its own:
+/// The vehicle's ODE that remembers where the vehicle was last evaluated in full (a right-hand
+/// side, the normal-creep loop too), so that the step's end needs no evaluation of its own:
 /// neither for the event functions nor for its sample. The evaluation at the Newton iteration's
 /// last iterate stands for the accepted state's: they differ by the final Newton correction,
 /// at most of the order of the error tolerance (about 1e-8 m and 1e-7 m/s by default, where
