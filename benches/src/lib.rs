@@ -79,11 +79,17 @@ impl<M: Dynamics> Dynamics for Locked<M> {
     fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]) {
         self.with(|model| model.sensors(x, sensors))
     }
+    fn sensors_to_velocity(&self, x: &Inputs, sensors: &mut [SensorKinematics]) {
+        self.with(|model| model.sensors_to_velocity(x, sensors))
+    }
     fn constraint_count(&self) -> usize {
         self.with(|model| model.constraint_count())
     }
     fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) {
         self.with(|model| model.constraints(x, out))
+    }
+    fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) {
+        self.with(|model| model.constraints_to_velocity(x, out))
     }
 }
 

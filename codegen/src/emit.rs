@@ -3,7 +3,7 @@
 //! are emitted; outputs known to be zero are never written (buffers with such zeros are
 //! zero-filled first; those whose every entry is written are not).
 use crate::equations::Equations;
-use crate::formalism::sensors::SENSOR_HEADER;
+use crate::formalism::sensors::{ACCELERATION_ROWS, SENSOR_HEADER};
 use crate::info::model_info;
 use crate::symbolic::{Fn1, Fn2, Graph, Input, Node, Sym};
 use model_spec::Model;
@@ -86,7 +86,9 @@ struct Kernels {
     mass_and_bias: TokenStream,
     forces: TokenStream,
     sensors: TokenStream,
-    /// `constraint_count` and `constraints`, for models with loop closures.
+    sensors_to_velocity: TokenStream,
+    /// `constraint_count`, `constraints` and `constraints_to_velocity`, for models with loop
+    /// closures.
     constraints: TokenStream,
     forward_dynamics: TokenStream,
 }
@@ -155,6 +157,21 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
         .flat_map(|s| (0..sensor_len).map(move |r| vec![sensor_target(s, r)]))
         .collect();
     let sensors = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
+    // The velocity level: every sensor row but the acceleration bias.
+    let first_order = |r: usize| !ACCELERATION_ROWS.contains(&r);
+    let (v_outputs, v_targets) = eq
+        .sensors
+        .iter()
+        .enumerate()
+        .flat_map(|(s, rows)| {
+            rows.iter()
+                .enumerate()
+                .filter(move |&(r, _)| first_order(r))
+                .map(move |(r, &o)| (o, vec![sensor_target(s, r)]))
+        })
+        .unzip();
+    let sv_pre = quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); } };
+    let sensors_to_velocity = function("sensors_to_velocity", v_outputs, v_targets, sv_pre);
     let m = eq.constraints.phi.len();
     let constraints = if m == 0 {
         quote! {}
@@ -166,10 +183,19 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             constraint_targets(m, nq),
             c_pre,
         );
+        // The velocity level: Phi, Phi_q and Phi_t, the first rows of the layout.
+        let velocity_rows = m + m * nq + m;
+        let v_pre = quote! { out.phi.fill(0.0); out.phi_q.fill(0.0); out.phi_t.fill(0.0); };
+        let mut v_targets = constraint_targets(m, nq);
+        v_targets.truncate(velocity_rows);
+        let mut v_outputs = eq.constraint_outputs();
+        v_outputs.truncate(velocity_rows);
+        let to_velocity = function("constraints_to_velocity", v_outputs, v_targets, v_pre);
         let m = index(m);
         quote! {
             fn constraint_count(&self) -> usize { #m }
             fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) { #body }
+            fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) { #to_velocity }
         }
     };
     let forward_dynamics = match &eq.forward_dynamics {
@@ -200,6 +226,7 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             mass_and_bias,
             forces,
             sensors,
+            sensors_to_velocity,
             constraints,
             forward_dynamics,
         },
@@ -260,6 +287,7 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
         mass_and_bias,
         forces,
         sensors: sensors_body,
+        sensors_to_velocity,
         constraints,
         forward_dynamics,
     } = k;
@@ -303,6 +331,7 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
             fn forces(&self, x: &Inputs, q_forces: &mut [f64]) { #forces }
             fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) { #forward_dynamics }
             fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_body }
+            fn sensors_to_velocity(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_to_velocity }
             #constraints
         }
     }

@@ -544,3 +544,63 @@ fn a_dense_mass_matrix_is_not_zero_filled_first() {
     .code;
     assert_eq!(code.matches("m.fill(0.0);").count(), 2);
 }
+
+/// The velocity-level kernels are the whole ones without the acceleration level: the same
+/// bits in every position, rotation, velocity, Jacobian, Phi, Phi_q and Phi_t, whatever the
+/// Jacobians and constraint rows held (NaN here), and the acceleration biases and gamma left
+/// as they were.
+#[test]
+fn velocity_level_kernels_are_the_whole_ones_without_the_accelerations() {
+    let mut checked = [0usize; 2];
+    for name in generated::names() {
+        let model = generated::by_name(name).unwrap();
+        let (nq, ns, m) = (
+            model.info().nq(),
+            model.info().sensors.len(),
+            model.constraint_count(),
+        );
+        let mut rng = Rng(11);
+        for _ in 0..5 {
+            let s = State::random(model.as_ref(), &mut rng);
+            let x = s.inputs();
+            let whole = sensors_at(model.as_ref(), &s);
+            // Structural zeros of the pose and velocities are not written, by either kernel
+            // (`SensorKinematics::new` has them); the Jacobian is.
+            let sentinel = SensorKinematics {
+                jacobian: vec![f64::NAN; 6 * nq],
+                acceleration_bias: [7.0; 6],
+                ..SensorKinematics::new(nq)
+            };
+            let mut first = vec![sentinel; ns];
+            model.sensors_to_velocity(&x, &mut first);
+            for (k, (a, b)) in first.iter().zip(&whole).enumerate() {
+                let bits = |k: &SensorKinematics| -> Vec<u64> {
+                    let fields = k.position.iter().chain(&k.rotation).chain(&k.velocity);
+                    let fields = fields.chain(&k.angular_velocity).chain(&k.jacobian);
+                    fields.map(|v| v.to_bits()).collect()
+                };
+                assert_eq!(bits(a), bits(b), "{name}: sensor {k}");
+                assert_eq!(a.acceleration_bias, [7.0; 6], "{name}: sensor {k}'s bias");
+            }
+            checked[0] += ns;
+            let mut c = model_api::ConstraintEval::new(m, nq);
+            model.constraints(&x, &mut c);
+            let mut v = model_api::ConstraintEval {
+                phi: vec![f64::NAN; m],
+                phi_q: vec![f64::NAN; m * nq],
+                phi_t: vec![f64::NAN; m],
+                gamma: vec![7.0; m],
+            };
+            model.constraints_to_velocity(&x, &mut v);
+            let bits = |e: &model_api::ConstraintEval| -> Vec<u64> {
+                let rows = e.phi.iter().chain(&e.phi_q).chain(&e.phi_t);
+                rows.map(|v| v.to_bits()).collect()
+            };
+            assert_eq!(bits(&v), bits(&c), "{name}: constraints");
+            assert_eq!(v.gamma, vec![7.0; m], "{name}: gamma");
+            checked[1] += m;
+        }
+    }
+    // Models with sensors and with loop constraints were among them.
+    assert!(checked[0] > 0 && checked[1] > 0, "{checked:?}");
+}

@@ -127,12 +127,24 @@ pub trait Dynamics {
         dense_forward_dynamics(self, x, qdd);
     }
     fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]);
+    /// [`Dynamics::sensors`] to the velocity level: positions, rotations, velocities and
+    /// Jacobians, with every `acceleration_bias` left as it was (Pinocchio's first-order
+    /// forward kinematics). What a position or velocity solve reads; a generated model emits it
+    /// without the velocity-product terms.
+    fn sensors_to_velocity(&self, x: &Inputs, sensors: &mut [SensorKinematics]) {
+        self.sensors(x, sensors);
+    }
     /// Number of loop-closure constraint equations compiled into the model.
     fn constraint_count(&self) -> usize {
         0
     }
     /// Loop-closure constraints Phi(q, t) = 0 and their derivatives (see [`ConstraintEval`]).
     fn constraints(&self, _x: &Inputs, _out: &mut ConstraintEval) {}
+    /// [`Dynamics::constraints`] to the velocity level: `Phi`, `Phi_q` and `Phi_t`, with
+    /// `gamma` left as it was (the assembly of positions and rates needs no more).
+    fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) {
+        self.constraints(x, out);
+    }
 }
 
 /// [`dense_forward_dynamics_in`] with buffers of its own (allocated per call).

@@ -263,7 +263,8 @@ impl Augmented {
         let (n, m, t) = (self.n, self.m, at.t);
         let mut watch = DivergenceWatch::default();
         for it in 0..=self.options.max_iterations {
-            self.stack.evaluate(sys, &at.at(&*q, &self.zeros_n))?;
+            self.stack
+                .evaluate_to_velocity(sys, &at.at(&*q, &self.zeros_n))?;
             let residual = self.stack.phi.amax();
             if residual <= self.options.position_tol {
                 return Ok(Assembly {

@@ -37,8 +37,8 @@ pub use error::ConstraintError;
 pub use partition::Partition;
 pub use reducer::{Assembly, Reduced, Reducer, ReducerOptions, ReducerStats, TimeInputs};
 pub use runtime::{
-    ConstraintContext, ConstraintRows, Motion3, RuntimeConstraint, SensorFixed, SensorOnTarget,
-    TargetMotion,
+    ConstraintContext, ConstraintRows, Level, Motion3, RuntimeConstraint, SensorFixed,
+    SensorOnTarget, TargetMotion,
 };
 pub use stack::{ConstrainedSystem, ConstraintStack, MassAndForces};
 

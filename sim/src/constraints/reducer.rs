@@ -686,7 +686,7 @@ impl Reducer {
         let t = at.t;
         let mut watch = DivergenceWatch::default();
         for it in 0..=self.options.max_iterations {
-            self.stack.evaluate(sys, &at.at(&*q, qd))?;
+            self.stack.evaluate_to_velocity(sys, &at.at(&*q, qd))?;
             let residual = self.residual();
             if residual <= self.options.position_tol {
                 return Ok(Assembly {
@@ -740,7 +740,7 @@ impl Reducer {
         at: &TimeInputs,
     ) -> Result<(), ConstraintError> {
         self.prepared = false;
-        self.stack.evaluate(sys, &at.at(q, qd))?;
+        self.stack.evaluate_to_velocity(sys, &at.at(q, qd))?;
         let cond = self.refresh_partition(at.t)?;
         if !cond.is_finite() {
             return Err(self.singular_error(at.t, cond));

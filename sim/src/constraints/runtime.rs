@@ -3,13 +3,25 @@
 
 use model_api::{Dynamics, Inputs, SensorKinematics};
 
+/// How far an evaluation of the constraints goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    /// `Phi`, `Phi_q` and `Phi_t`: what the assembly of positions and rates reads.
+    Velocity,
+    /// `gamma` too: what the accelerations need.
+    Acceleration,
+}
+
 /// What a runtime constraint sees when it is evaluated.
 pub struct ConstraintContext<'a> {
     pub model: &'a dyn Dynamics,
     pub x: &'a Inputs<'a>,
     /// Every sensor of the model at `x`, evaluated once per state and shared by all runtime
-    /// constraints (empty when none of them asks for sensors).
+    /// constraints (empty when none of them asks for sensors). At [`Level::Velocity`] their
+    /// acceleration biases are not those of `x`.
     pub sensors: &'a [SensorKinematics],
+    /// At [`Level::Velocity`] the rows' `gamma` is not read and need not be written.
+    pub level: Level,
 }
 
 /// The rows a runtime constraint writes: `count` equations over the model's nq coordinates.

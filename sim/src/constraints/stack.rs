@@ -3,7 +3,7 @@
 
 use super::dense::all_finite;
 use super::error::ConstraintError;
-use super::runtime::{ConstraintContext, ConstraintRows, RuntimeConstraint};
+use super::runtime::{ConstraintContext, ConstraintRows, Level, RuntimeConstraint};
 use model_api::{ConstraintEval, Dynamics, Inputs, SensorKinematics};
 use nalgebra::{DMatrix, DVector};
 
@@ -46,9 +46,11 @@ impl<'a> ConstrainedSystem<'a> {
 /// The inputs of the last evaluation, in buffers sized once: the equations are pure functions
 /// of their inputs, so an evaluation at the same inputs is skipped, and a change that leaves
 /// the positions alone (q, t, driven values, parameters) leaves Phi_q and its factors valid.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct LastInputs {
     valid: bool,
+    /// How far the evaluation at these inputs went.
+    level: Level,
     q: Vec<f64>,
     qd: Vec<f64>,
     t: f64,
@@ -61,6 +63,7 @@ impl LastInputs {
         let (q, qd) = (Vec::with_capacity(n), Vec::with_capacity(n));
         LastInputs {
             valid: false,
+            level: Level::Velocity,
             q,
             qd,
             t: 0.0,
@@ -76,7 +79,11 @@ impl LastInputs {
     fn same(&self, x: &Inputs) -> bool {
         self.same_positions(x) && self.qd == x.qd && self.driven == x.driven
     }
-    fn store(&mut self, x: &Inputs) {
+    /// The last evaluation was at `x` and went to `level` at least.
+    fn covers(&self, x: &Inputs, level: Level) -> bool {
+        self.level >= level && self.same(x)
+    }
+    fn store(&mut self, x: &Inputs, level: Level) {
         let refill = |v: &mut Vec<f64>, s: &[f64]| {
             v.clear();
             v.extend_from_slice(s);
@@ -87,6 +94,7 @@ impl LastInputs {
         self.driven.clear();
         self.driven.extend_from_slice(x.driven);
         self.t = x.t;
+        self.level = level;
         self.valid = true;
     }
 }
@@ -147,10 +155,12 @@ impl ConstraintStack {
         }
     }
 
-    /// The sensors of the last evaluation if it was at `x` (empty when no runtime constraint reads
-    /// sensors): a caller that needs them at that state need not evaluate them again.
+    /// The sensors of the last evaluation if it was a whole one at `x` (empty when no runtime
+    /// constraint reads sensors): a caller that needs them at that state need not evaluate them
+    /// again.
     pub fn sensors_at(&self, x: &Inputs) -> Option<&[SensorKinematics]> {
-        (self.last.same(x) && !self.sensors.is_empty()).then_some(&self.sensors[..])
+        (self.last.covers(x, Level::Acceleration) && !self.sensors.is_empty())
+            .then_some(&self.sensors[..])
     }
 
     /// Positions and time of the last evaluation, if it succeeded and had these parameters:
@@ -159,25 +169,51 @@ impl ConstraintStack {
         (self.last.valid && self.last.params == params).then_some((&self.last.q[..], self.last.t))
     }
 
-    /// Evaluate every row at `x` (nothing to do if `x` is the last evaluation's inputs).
-    /// Allocates nothing.
+    /// Evaluate every row at `x`, `gamma` too (nothing to do if `x` is the last evaluation's
+    /// inputs). Allocates nothing.
     pub fn evaluate(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
-        if self.last.same(x) {
+        self.evaluate_to(sys, x, Level::Acceleration)
+    }
+
+    /// Evaluate `Phi`, `Phi_q` and `Phi_t` at `x`, what an assembly reads; `gamma` is NaN
+    /// after it unless the last evaluation was a whole one at `x`. The generated kernels of
+    /// this level leave out the velocity products (a third to a half of the work).
+    pub fn evaluate_to_velocity(
+        &mut self,
+        sys: &ConstrainedSystem,
+        x: &Inputs,
+    ) -> Result<(), ConstraintError> {
+        self.evaluate_to(sys, x, Level::Velocity)
+    }
+
+    fn evaluate_to(
+        &mut self,
+        sys: &ConstrainedSystem,
+        x: &Inputs,
+        level: Level,
+    ) -> Result<(), ConstraintError> {
+        if self.last.covers(x, level) {
             return Ok(());
         }
         if !self.last.same_positions(x) {
             self.positions_generation += 1;
         }
         self.last.valid = false;
-        let result = self.compute(sys, x);
+        let result = self.compute(sys, x, level);
         match result {
-            Ok(()) => self.last.store(x),
+            Ok(()) => self.last.store(x, level),
             Err(_) => self.positions_generation += 1,
         }
         result
     }
 
-    fn compute(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
+    fn compute(
+        &mut self,
+        sys: &ConstrainedSystem,
+        x: &Inputs,
+        level: Level,
+    ) -> Result<(), ConstraintError> {
+        let whole = level == Level::Acceleration;
         let (n, mm) = (self.n, self.m_model);
         if sys.constraint_count() != self.m || sys.nq() != n {
             return Err(ConstraintError::InvalidInput {
@@ -191,7 +227,11 @@ impl ConstraintStack {
             });
         }
         if mm > 0 {
-            sys.model.constraints(x, &mut self.model_eval);
+            if whole {
+                sys.model.constraints(x, &mut self.model_eval);
+            } else {
+                sys.model.constraints_to_velocity(x, &mut self.model_eval);
+            }
             let e = &self.model_eval;
             self.phi.as_mut_slice()[..mm].copy_from_slice(&e.phi[..mm]);
             self.phi_t.as_mut_slice()[..mm].copy_from_slice(&e.phi_t[..mm]);
@@ -200,12 +240,17 @@ impl ConstraintStack {
         }
         if !sys.runtime.is_empty() {
             if !self.sensors.is_empty() {
-                sys.model.sensors(x, &mut self.sensors);
+                if whole {
+                    sys.model.sensors(x, &mut self.sensors);
+                } else {
+                    sys.model.sensors_to_velocity(x, &mut self.sensors);
+                }
             }
             let ctx = ConstraintContext {
                 model: sys.model,
                 x,
                 sensors: &self.sensors,
+                level,
             };
             let mut r0 = 0;
             for c in sys.runtime {
@@ -227,10 +272,14 @@ impl ConstraintStack {
             self.gamma.as_mut_slice()[rows].copy_from_slice(&self.rt_gamma[..r0]);
             rows_into(&mut self.phi_q, mm, &self.rt_phi_q[..r0 * n]);
         }
+        if !whole {
+            // Not of this state: a reader that should have asked for a whole evaluation sees NaN.
+            self.gamma.fill(f64::NAN);
+        }
         if !(all_finite(self.phi.as_slice())
             && all_finite(self.phi_q.as_slice())
             && all_finite(self.phi_t.as_slice())
-            && all_finite(self.gamma.as_slice()))
+            && (!whole || all_finite(self.gamma.as_slice())))
         {
             return Err(ConstraintError::NonFinite {
                 t: x.t,

@@ -22,6 +22,7 @@ fn rows(v: &Vehicle, q: &[f64], qd: &[f64], t: f64) -> [Vec<f64>; 4] {
         model: v.model(),
         x: &x,
         sensors: &sensors,
+        level: crate::constraints::Level::Acceleration,
     };
     let (mut phi, mut phi_q, mut phi_t, mut gamma) =
         (vec![0.0; m], vec![0.0; m * n], vec![0.0; m], vec![0.0; m]);
@@ -373,4 +374,49 @@ fn one_segment_track_has_no_joint_events() {
     v.event_functions(&mut ws, 0.5, &y, &mut g).unwrap();
     assert!(g.iter().all(|g| *g > 0.0), "{g:?}");
     assert_eq!(v.next_drive_jump(0.0), f64::INFINITY);
+}
+
+/// A velocity-level evaluation of BA's constraint stack (its loop rows and the tread rows)
+/// gives the whole evaluation's Phi, Phi_q and Phi_t to the bit and NaN for gamma; a whole
+/// evaluation at the same state afterwards computes gamma, and a velocity-level one after that
+/// keeps it.
+#[test]
+fn velocity_level_constraints_are_the_whole_ones_without_gamma() {
+    use crate::constraints::ConstraintStack;
+    let v = vehicle("ba", Track::study());
+    let (q, qd) = perturbed_state(&v, 5, 1e-3);
+    let mut driven = vec![[0.0; 3]; v.model().info().driven.len()];
+    v.drive().drive(v.track(), 2.0, &mut driven);
+    let x = Inputs {
+        q: &q,
+        qd: &qd,
+        driven: &driven,
+        t: 2.0,
+        params: &v.params,
+    };
+    let bits = |s: &ConstraintStack| -> Vec<u64> {
+        let rows = s.phi.iter().chain(s.phi_q.iter()).chain(s.phi_t.iter());
+        rows.map(|v| v.to_bits()).collect()
+    };
+    let cache = RefCell::new(TreadCache::new(v.wheels.len()));
+    v.with_system(&cache, |sys| {
+        let mut whole = ConstraintStack::new(sys);
+        whole.evaluate(sys, &x).unwrap();
+        assert!(whole.gamma.iter().all(|g| g.is_finite()));
+        assert!(whole.sensors_at(&x).is_some());
+        let mut stack = ConstraintStack::new(sys);
+        stack.evaluate_to_velocity(sys, &x).unwrap();
+        assert_eq!(bits(&stack), bits(&whole));
+        assert!(stack.gamma.iter().all(|g| g.is_nan()));
+        assert!(
+            stack.sensors_at(&x).is_none(),
+            "the biases are not those of x"
+        );
+        stack.evaluate(sys, &x).unwrap();
+        stack.evaluate_to_velocity(sys, &x).unwrap();
+        let gamma = |s: &ConstraintStack| s.gamma.iter().map(|g| g.to_bits()).collect::<Vec<_>>();
+        assert_eq!(gamma(&stack), gamma(&whole));
+        assert_eq!(bits(&stack), bits(&whole));
+        assert!(stack.sensors_at(&x).is_some());
+    });
 }

@@ -10,7 +10,7 @@
 //! the body point's acceleration at q'' = 0.
 
 use super::drive::TrackDrive;
-use crate::constraints::{ConstraintContext, ConstraintRows, RuntimeConstraint};
+use crate::constraints::{ConstraintContext, ConstraintRows, Level, RuntimeConstraint};
 use crate::contact::tread_geometry::{TreadGeometry, tread_geometry};
 use crate::track::{Side, Track};
 use model_api::SensorKinematics;
@@ -43,13 +43,13 @@ pub fn wheel_geometry(
     tread_geometry(track, wheel.side, &centre, &axle, wheel.radius, s_hint)
 }
 
-/// One row: `Phi`, `Phi_q` (over the free coordinates), `Phi_t`, `gamma`.
+/// One row to the velocity level: `Phi`, `Phi_q` (over the free coordinates) and `Phi_t`.
 pub fn tread_row(
     geometry: &TreadGeometry,
     sensor: &SensorKinematics,
     qd: &[f64],
     phi_q: &mut [f64],
-) -> (f64, f64, f64) {
+) -> (f64, f64) {
     let nq = qd.len();
     let n = geometry.normal;
     let r = geometry.foot_offset();
@@ -64,15 +64,22 @@ pub fn tread_row(
     }
     let v = Vector3::from(sensor.velocity);
     let w = Vector3::from(sensor.angular_velocity);
+    (geometry.gap, geometry.gap_rate(&v, &w) - jqd)
+}
+
+/// The row's `gamma` (the acceleration level): from the sensor's acceleration bias.
+pub fn tread_gamma(geometry: &TreadGeometry, sensor: &SensorKinematics) -> f64 {
+    let n = geometry.normal;
+    let r = geometry.foot_offset();
+    let v = Vector3::from(sensor.velocity);
+    let w = Vector3::from(sensor.angular_velocity);
     let b = &sensor.acceleration_bias;
     let (linear_bias, angular_bias) = (
         Vector3::new(b[0], b[1], b[2]),
         Vector3::new(b[3], b[4], b[5]),
     );
     let foot_bias = linear_bias + angular_bias.cross(&r) + w.cross(&w.cross(&r));
-    let phi_t = geometry.gap_rate(&v, &w) - jqd;
-    let gamma = -(n.dot(&foot_bias) + geometry.curvature_term(&v, &w));
-    (geometry.gap, phi_t, gamma)
+    -(n.dot(&foot_bias) + geometry.curvature_term(&v, &w))
 }
 
 /// The tread rows of a vehicle (one per wheel): the model data. It owns the track and the
@@ -180,10 +187,10 @@ impl RuntimeConstraint for TreadRows<'_> {
             let sensor = &ctx.sensors[wheel.sensor];
             let geometry = cache.geometry(self.rows, i, sensor, ctx.x.t);
             let row = &mut out.phi_q[i * nq..(i + 1) * nq];
-            let (phi, phi_t, gamma) = tread_row(&geometry, sensor, ctx.x.qd, row);
-            out.phi[i] = phi;
-            out.phi_t[i] = phi_t;
-            out.gamma[i] = gamma;
+            (out.phi[i], out.phi_t[i]) = tread_row(&geometry, sensor, ctx.x.qd, row);
+            if ctx.level == Level::Acceleration {
+                out.gamma[i] = tread_gamma(&geometry, sensor);
+            }
         }
     }
 }
