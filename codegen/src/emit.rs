@@ -9,6 +9,7 @@ use crate::symbolic::{Fn1, Fn2, Graph, Input, Node, Sym};
 use model_spec::Model;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
+use std::collections::HashMap;
 use std::fmt;
 
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -444,12 +445,13 @@ fn function_body(
         function: name.to_string(),
         ..Stats::default()
     };
+    let partners = sin_cos_partners(g, &live);
     let mut names: Vec<Option<TokenStream>> = vec![None; g.len()];
     let mut lets = Vec::new();
     let mut counter = 0usize;
     for (i, node) in g.nodes().iter().enumerate() {
-        if !live[i] {
-            continue;
+        if !live[i] || names[i].is_some() {
+            continue; // dead, or the second of a sine-cosine pair
         }
         let r = |s: Sym| {
             names[s.0 as usize]
@@ -509,7 +511,27 @@ fn function_body(
                 }
                 let m = format_ident!("{}", f.method());
                 let a = r(a);
-                quote!(#a.#m())
+                match (f, partners.get(&i)) {
+                    // sin and cos of one angle in one call; model_api's kernels, since most
+                    // angles of a vehicle are small (module `trig`).
+                    (Fn1::Sin | Fn1::Cos, Some(&other)) => {
+                        stats.trig += 1;
+                        let mine = intermediate_ident(g, *node, &mut counter);
+                        let theirs = intermediate_ident(g, g.nodes()[other], &mut counter);
+                        let (sin, cos) = match f {
+                            Fn1::Sin => (&mine, &theirs),
+                            _ => (&theirs, &mine),
+                        };
+                        lets.push(
+                            quote! { let (#sin, #cos): (f64, f64) = model_api::trig::sin_cos(#a); },
+                        );
+                        names[i] = Some(quote!(#mine));
+                        names[other] = Some(quote!(#theirs));
+                        continue;
+                    }
+                    (Fn1::Sin | Fn1::Cos, None) => quote!(model_api::trig::#m(#a)),
+                    _ => quote!(#a.#m()),
+                }
             }
             Node::F2(f, a, b) => {
                 match f {
@@ -544,6 +566,18 @@ fn function_body(
         });
     let stores: Vec<TokenStream> = stores.collect();
     (quote! { #(#lets)* #(#stores)* }, stats)
+}
+
+/// The live sine and cosine nodes of one angle, each to the other.
+fn sin_cos_partners(g: &Graph, live: &[bool]) -> HashMap<usize, usize> {
+    let mut by_angle: HashMap<Sym, [Option<usize>; 2]> = HashMap::new();
+    for (i, node) in g.nodes().iter().enumerate() {
+        if let (true, Node::F1(f @ (Fn1::Sin | Fn1::Cos), a)) = (live[i], *node) {
+            by_angle.entry(a).or_default()[usize::from(f == Fn1::Cos)] = Some(i);
+        }
+    }
+    let pairs = by_angle.into_values().filter_map(|p| Some((p[0]?, p[1]?)));
+    pairs.flat_map(|(s, c)| [(s, c), (c, s)]).collect()
 }
 
 /// sin and cos of a coordinate get readable names (`sin_q3`); other intermediates `t12`.

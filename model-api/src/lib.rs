@@ -10,6 +10,7 @@
 //! elements. Matrices are dense row-major `f64` slices.
 
 pub mod dense;
+pub mod trig;
 
 /// What a model is made of: names, in the order the buffers use.
 #[derive(Debug, Clone, PartialEq)]

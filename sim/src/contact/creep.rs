@@ -204,10 +204,11 @@ pub fn white_garg_dukkipati(patch: &ContactPatch, creepage: Creepage) -> Saturat
     // straight interpolation is the shorter arc, in every quadrant.
     let delta = theta_full_slip - theta_linear;
     let theta = theta_linear + (u / 3.0).min(1.0) * delta;
+    let (sin, cos) = model_api::trig::sin_cos(theta);
     SaturatedForces {
         forces: CreepForces {
-            fx: resultant * theta.sin(),
-            fy: resultant * theta.cos(),
+            fx: resultant * sin,
+            fy: resultant * cos,
             mz: linear.mz * reduction,
         },
         u,

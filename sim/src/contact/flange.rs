@@ -64,6 +64,7 @@
 
 use super::kinematics::WheelState;
 use crate::track::{GAUGE_FACE_TO_CROWN, Side, Track, TrackFrame};
+use model_api::trig::sin_cos;
 use nalgebra::Vector3;
 
 /// Flange slope delta (rad), physics.md 5.2 (77.5 deg).
@@ -345,14 +346,14 @@ fn touching_point(
     radius: f64,
     tangent: &Vector3<f64>,
 ) -> CirclePoint {
-    let (sin_d, cos_d) = cone.angle.sin_cos();
+    let (sin_d, cos_d) = sin_cos(cone.angle);
     // Solve p sin(alpha) + q cos(alpha) = k (module documentation); the cone's lateral slope
     // enters with the face's sign.
     let (p, q) = (plane.forward.dot(tangent), plane.down.dot(tangent));
     let k = cone.sign * (sin_d / cos_d) * plane.towards_flange.dot(tangent);
     // |sin| clamped below 1: beyond |psi| of about 12 deg the lead formula has no solution.
     let alpha = (k / p.hypot(q)).clamp(-0.99, 0.99).asin() - q.atan2(p);
-    let (sin_a, cos_a) = alpha.sin_cos();
+    let (sin_a, cos_a) = sin_cos(alpha);
     let radial = sin_a * plane.forward + cos_a * plane.down;
     CirclePoint {
         point: plane.centre + cone.offset * plane.towards_flange + radius * radial,

@@ -15,6 +15,7 @@
 mod index;
 
 use index::SegmentIndex;
+use model_api::trig::sin_cos;
 use nalgebra::{Vector2, Vector3};
 
 /// Standard gauge (m), physics.md 5.1.
@@ -149,18 +150,18 @@ impl Segment {
         match self.kind {
             SegmentKind::Arc { curvature } if curvature.abs() >= 1e-12 => {
                 let theta = theta0 + curvature * sigma;
-                let ((sin0, cos0), (sin, cos)) = (theta0.sin_cos(), theta.sin_cos());
+                let ((sin0, cos0), (sin, cos)) = (sin_cos(theta0), sin_cos(theta));
                 let p = self.start_position + Vector2::new(sin - sin0, cos0 - cos) / curvature;
                 (p, theta, sin, cos)
             }
             SegmentKind::Straight | SegmentKind::Arc { .. } => {
-                let (sin0, cos0) = theta0.sin_cos();
+                let (sin0, cos0) = sin_cos(theta0);
                 let p = self.start_position + sigma * Vector2::new(cos0, sin0);
                 (p, theta0, sin0, cos0)
             }
             SegmentKind::Transition { .. } => {
                 let heading = self.heading_at(sigma);
-                let (sin, cos) = heading.sin_cos();
+                let (sin, cos) = sin_cos(heading);
                 (
                     self.start_position + self.integrate_tangent(sigma),
                     heading,
@@ -592,7 +593,7 @@ impl Track {
             let knots = &self.knots[self.segment_index(s)];
             let k = ((sigma / KNOT_SPACING).round() as usize).min(knots.len() - 1);
             let heading = seg.heading_at(sigma);
-            let (sin, cos) = heading.sin_cos();
+            let (sin, cos) = sin_cos(heading);
             let (sigma_k, p_k) = knots[k];
             let p = seg.start_position + p_k + seg.tangent_integral_near(sigma_k, sigma, sin, cos);
             return (p, heading, sin, cos);
