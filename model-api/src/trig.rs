@@ -8,6 +8,9 @@
 //! pi/2 in two parts (Cody and Waite's scheme, fdlibm's `e_rem_pio2.c` constants). The results
 //! are within two units in the last place of the library's, or 1e-20 absolute near a zero.
 
+// The constants as fdlibm prints them (21 digits; they round to the doubles it uses).
+#![allow(clippy::excessive_precision)]
+
 use std::f64::consts::{FRAC_2_PI, FRAC_PI_4};
 
 /// Below this |x|, sin x = x and cos x = 1 to rounding (x^2 / 6 < 2^-55).
