@@ -91,13 +91,19 @@ fn pair(n: u32) -> [u8; 2] {
 
 /// The seven digits of 10^6 <= m < 10^7 in ASCII, in the low seven bytes of a word with the
 /// first digit lowest: `to_le_bytes` writes them in order, and a shift drops leading ones.
+/// All digits at once, one lane each (SWAR): m splits into two halves of four digits (32-bit
+/// lanes), each into two pairs (16-bit lanes), each into two digits (bytes), the quotients by
+/// 100 and 10 as multiplications exact over the lanes' ranges; the eighth digit, a leading
+/// zero, is shifted out.
 fn ascii_digits(m: u64) -> u64 {
-    let (high, low) = ((m / 10_000) as u32, (m % 10_000) as u32);
-    let pair = |n: u32| u64::from(u16::from_le_bytes(pair(n)));
-    u64::from(b'0' + (high / 100) as u8)
-        | pair(high % 100) << 8
-        | pair(low / 100) << 24
-        | pair(low % 100) << 40
+    let halves = (m / 10_000) | (m % 10_000) << 32;
+    // x / 100 = (x 10486) >> 20 for x < 10^4 (and never carries across the 32-bit lanes).
+    let hundreds = ((halves * 10_486) >> 20) & 0x0000_007F_0000_007F;
+    let pairs = hundreds | (halves - 100 * hundreds) << 16;
+    // x / 10 = (x 103) >> 10 for x < 100.
+    let tens = ((pairs * 103) >> 10) & 0x000F_000F_000F_000F;
+    let digits = tens | (pairs - 10 * tens) << 8;
+    (digits + 0x3030_3030_3030_3030) >> 8
 }
 
 /// The number of `digits` (of [`ascii_digits`]) without the trailing zeros: with each `0`
@@ -288,7 +294,18 @@ impl Text {
 
 #[cfg(test)]
 mod tests {
-    use super::{Rows, Text, decimal_exponent_estimate, general};
+    use super::{Rows, Text, ascii_digits, decimal_exponent_estimate, general};
+
+    /// Every seven-digit mantissa's digits (one in 13, and the ends), against std's.
+    #[test]
+    fn the_digit_lanes_are_the_decimal_digits() {
+        let ms = (1_000_000..10_000_000).step_by(13).chain([1_000_000, 9_999_999]);
+        for m in ms {
+            let text = ascii_digits(m).to_le_bytes();
+            assert_eq!(&text[..7], m.to_string().as_bytes(), "{m}");
+            assert_eq!(text[7], 0, "{m}");
+        }
+    }
 
     #[test]
     fn exponents_print_as_std_prints_them() {
