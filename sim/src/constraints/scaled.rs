@@ -55,24 +55,37 @@ impl ScaledJacobian {
         self.m = self.rows.len();
     }
 
-    /// Scale the active rows of `phi_q` (all rows x n) into `a`.
+    /// Scale the active rows of `phi_q` (all rows x n) into `a`. Both passes run down
+    /// `phi_q`'s columns (it is column-major), a row's largest scaled entry accumulated in its
+    /// scale's slot.
     pub fn load(&mut self, phi_q: &DMatrix<f64>) {
         let (m, n) = (self.m, self.n);
-        for (i, &r) in self.rows.iter().enumerate() {
-            let big = (0..n).fold(0.0f64, |b, j| {
-                b.max((phi_q[(r, j)] * self.col_scale[j]).abs())
-            });
+        if m == 0 {
+            self.norm1 = 0.0;
+            return;
+        }
+        let columns = phi_q.as_slice().chunks_exact(phi_q.nrows());
+        let row_scale = &mut self.row_scale[..m];
+        row_scale.fill(0.0);
+        for (col, &s) in columns.clone().zip(&self.col_scale[..n]) {
+            for (big, &r) in row_scale.iter_mut().zip(&self.rows) {
+                *big = big.max((col[r] * s).abs());
+            }
+        }
+        for big in row_scale.iter_mut() {
             // a zero row stays zero (and is reported as rank deficient by the chooser)
-            self.row_scale[i] = if big > 0.0 && big.is_finite() {
-                1.0 / big
+            *big = if *big > 0.0 && big.is_finite() {
+                1.0 / *big
             } else {
                 1.0
             };
         }
-        for j in 0..n {
-            let col = &mut self.a[j * m..(j + 1) * m];
-            for (i, &r) in self.rows.iter().enumerate() {
-                col[i] = self.row_scale[i] * phi_q[(r, j)] * self.col_scale[j];
+        for ((col, &s), a) in columns
+            .zip(&self.col_scale[..n])
+            .zip(self.a.chunks_exact_mut(m))
+        {
+            for ((a, &r), &rs) in a.iter_mut().zip(&self.rows).zip(&*row_scale) {
+                *a = rs * col[r] * s;
             }
         }
         self.norm1 = dense::norm1(&self.a, m, n);

@@ -11,23 +11,44 @@ pub fn general(x: f64) -> String {
     String::from_utf8(out).expect("ASCII digits")
 }
 
-/// Powers of ten exact in f64.
-const POW10: [f64; 23] = [
+/// The powers of ten of f64, each the double nearest to it (exact up to 1e22): a table,
+/// since `powi` rounds at every squaring and costs a call (an eighth of a run's numbers are
+/// rounding noise below 1e-16).
+const POW10: [f64; 309] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22, 1e23, 1e24, 1e25, 1e26, 1e27, 1e28, 1e29, 1e30, 1e31, 1e32,
+    1e33, 1e34, 1e35, 1e36, 1e37, 1e38, 1e39, 1e40, 1e41, 1e42, 1e43, 1e44, 1e45, 1e46, 1e47, 1e48,
+    1e49, 1e50, 1e51, 1e52, 1e53, 1e54, 1e55, 1e56, 1e57, 1e58, 1e59, 1e60, 1e61, 1e62, 1e63, 1e64,
+    1e65, 1e66, 1e67, 1e68, 1e69, 1e70, 1e71, 1e72, 1e73, 1e74, 1e75, 1e76, 1e77, 1e78, 1e79, 1e80,
+    1e81, 1e82, 1e83, 1e84, 1e85, 1e86, 1e87, 1e88, 1e89, 1e90, 1e91, 1e92, 1e93, 1e94, 1e95, 1e96,
+    1e97, 1e98, 1e99, 1e100, 1e101, 1e102, 1e103, 1e104, 1e105, 1e106, 1e107, 1e108, 1e109, 1e110,
+    1e111, 1e112, 1e113, 1e114, 1e115, 1e116, 1e117, 1e118, 1e119, 1e120, 1e121, 1e122, 1e123,
+    1e124, 1e125, 1e126, 1e127, 1e128, 1e129, 1e130, 1e131, 1e132, 1e133, 1e134, 1e135, 1e136,
+    1e137, 1e138, 1e139, 1e140, 1e141, 1e142, 1e143, 1e144, 1e145, 1e146, 1e147, 1e148, 1e149,
+    1e150, 1e151, 1e152, 1e153, 1e154, 1e155, 1e156, 1e157, 1e158, 1e159, 1e160, 1e161, 1e162,
+    1e163, 1e164, 1e165, 1e166, 1e167, 1e168, 1e169, 1e170, 1e171, 1e172, 1e173, 1e174, 1e175,
+    1e176, 1e177, 1e178, 1e179, 1e180, 1e181, 1e182, 1e183, 1e184, 1e185, 1e186, 1e187, 1e188,
+    1e189, 1e190, 1e191, 1e192, 1e193, 1e194, 1e195, 1e196, 1e197, 1e198, 1e199, 1e200, 1e201,
+    1e202, 1e203, 1e204, 1e205, 1e206, 1e207, 1e208, 1e209, 1e210, 1e211, 1e212, 1e213, 1e214,
+    1e215, 1e216, 1e217, 1e218, 1e219, 1e220, 1e221, 1e222, 1e223, 1e224, 1e225, 1e226, 1e227,
+    1e228, 1e229, 1e230, 1e231, 1e232, 1e233, 1e234, 1e235, 1e236, 1e237, 1e238, 1e239, 1e240,
+    1e241, 1e242, 1e243, 1e244, 1e245, 1e246, 1e247, 1e248, 1e249, 1e250, 1e251, 1e252, 1e253,
+    1e254, 1e255, 1e256, 1e257, 1e258, 1e259, 1e260, 1e261, 1e262, 1e263, 1e264, 1e265, 1e266,
+    1e267, 1e268, 1e269, 1e270, 1e271, 1e272, 1e273, 1e274, 1e275, 1e276, 1e277, 1e278, 1e279,
+    1e280, 1e281, 1e282, 1e283, 1e284, 1e285, 1e286, 1e287, 1e288, 1e289, 1e290, 1e291, 1e292,
+    1e293, 1e294, 1e295, 1e296, 1e297, 1e298, 1e299, 1e300, 1e301, 1e302, 1e303, 1e304, 1e305,
+    1e306, 1e307, 1e308,
 ];
 
-/// `a 10^k` with a single rounding where 10^k is exact.
+/// `a 10^k`: a single rounding where 10^k is exact, two elsewhere.
 fn scaled(a: f64, k: i32) -> f64 {
-    if (0..=22).contains(&k) {
+    if (0..=308).contains(&k) {
         a * POW10[k as usize]
-    } else if (-22..0).contains(&k) {
+    } else if (-308..0).contains(&k) {
         a / POW10[(-k) as usize]
-    } else if k > 308 {
-        // 10^k overflows: |x| < 1e-302, in two steps.
-        a * 1e30 * 10f64.powi(k - 30)
     } else {
-        a * 10f64.powi(k)
+        // 10^k overflows: |x| < 1e-302, in two steps.
+        a * 1e30 * POW10[(k - 30) as usize]
     }
 }
 
@@ -91,19 +112,13 @@ fn pair(n: u32) -> [u8; 2] {
 
 /// The seven digits of 10^6 <= m < 10^7 in ASCII, in the low seven bytes of a word with the
 /// first digit lowest: `to_le_bytes` writes them in order, and a shift drops leading ones.
-/// All digits at once, one lane each (SWAR): m splits into two halves of four digits (32-bit
-/// lanes), each into two pairs (16-bit lanes), each into two digits (bytes), the quotients by
-/// 100 and 10 as multiplications exact over the lanes' ranges; the eighth digit, a leading
-/// zero, is shifted out.
 fn ascii_digits(m: u64) -> u64 {
-    let halves = (m / 10_000) | (m % 10_000) << 32;
-    // x / 100 = (x 10486) >> 20 for x < 10^4 (and never carries across the 32-bit lanes).
-    let hundreds = ((halves * 10_486) >> 20) & 0x0000_007F_0000_007F;
-    let pairs = hundreds | (halves - 100 * hundreds) << 16;
-    // x / 10 = (x 103) >> 10 for x < 100.
-    let tens = ((pairs * 103) >> 10) & 0x000F_000F_000F_000F;
-    let digits = tens | (pairs - 10 * tens) << 8;
-    (digits + 0x3030_3030_3030_3030) >> 8
+    let (high, low) = ((m / 10_000) as u32, (m % 10_000) as u32);
+    let pair = |n: u32| u64::from(u16::from_le_bytes(pair(n)));
+    u64::from(b'0' + (high / 100) as u8)
+        | pair(high % 100) << 8
+        | pair(low / 100) << 24
+        | pair(low % 100) << 40
 }
 
 /// The number of `digits` (of [`ascii_digits`]) without the trailing zeros: with each `0`
@@ -298,8 +313,10 @@ mod tests {
 
     /// Every seven-digit mantissa's digits (one in 13, and the ends), against std's.
     #[test]
-    fn the_digit_lanes_are_the_decimal_digits() {
-        let ms = (1_000_000..10_000_000).step_by(13).chain([1_000_000, 9_999_999]);
+    fn seven_digit_mantissas_give_their_decimal_digits() {
+        let ms = (1_000_000..10_000_000)
+            .step_by(13)
+            .chain([1_000_000, 9_999_999]);
         for m in ms {
             let text = ascii_digits(m).to_le_bytes();
             assert_eq!(&text[..7], m.to_string().as_bytes(), "{m}");
