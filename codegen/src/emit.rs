@@ -3,7 +3,7 @@
 //! are emitted; outputs known to be zero are never written (buffers with such zeros are
 //! zero-filled first; those whose every entry is written are not).
 use crate::equations::Equations;
-use crate::formalism::sensors::{ACCELERATION_ROWS, SENSOR_HEADER};
+use crate::formalism::sensors::{ACCELERATION_ROWS, RATE_ROWS, SENSOR_HEADER};
 use crate::info::model_info;
 use crate::symbolic::{Fn1, Fn2, Graph, Input, Node, Sym};
 use model_spec::Model;
@@ -88,6 +88,7 @@ struct Kernels {
     forces: TokenStream,
     sensors: TokenStream,
     sensors_to_velocity: TokenStream,
+    sensor_rates: TokenStream,
     /// `constraint_count`, `constraints` and `constraints_to_velocity`, for models with loop
     /// closures.
     constraints: TokenStream,
@@ -158,21 +159,24 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
         .flat_map(|s| (0..sensor_len).map(move |r| vec![sensor_target(s, r)]))
         .collect();
     let sensors = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
-    // The velocity level: every sensor row but the acceleration bias.
-    let first_order = |r: usize| !ACCELERATION_ROWS.contains(&r);
-    let (v_outputs, v_targets) = eq
-        .sensors
-        .iter()
-        .enumerate()
-        .flat_map(|(s, rows)| {
+    // The sensors' rows that `keep` selects, as a function's outputs and targets.
+    let sensor_rows = |keep: &dyn Fn(usize) -> bool| -> (Vec<Sym>, Vec<Vec<TokenStream>>) {
+        let rows = eq.sensors.iter().enumerate().flat_map(|(s, rows)| {
             rows.iter()
                 .enumerate()
-                .filter(move |&(r, _)| first_order(r))
+                .filter(|&(r, _)| keep(r))
                 .map(move |(r, &o)| (o, vec![sensor_target(s, r)]))
-        })
-        .unzip();
+        });
+        rows.unzip()
+    };
+    // The velocity level: every sensor row but the acceleration bias.
+    let (v_outputs, v_targets) = sensor_rows(&|r| !ACCELERATION_ROWS.contains(&r));
     let sv_pre = quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); } };
     let sensors_to_velocity = function("sensors_to_velocity", v_outputs, v_targets, sv_pre);
+    // The rates' rows only, for sensors whose pose and Jacobian are those of x already.
+    let (r_outputs, r_targets) = sensor_rows(&|r| RATE_ROWS.contains(&r));
+    let sr_pre = quote! { for s in sensors.iter_mut() { s.acceleration_bias = [0.0; 6]; } };
+    let sensor_rates = function("sensor_rates", r_outputs, r_targets, sr_pre);
     let m = eq.constraints.phi.len();
     let constraints = if m == 0 {
         quote! {}
@@ -192,11 +196,18 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
         let mut v_outputs = eq.constraint_outputs();
         v_outputs.truncate(velocity_rows);
         let to_velocity = function("constraints_to_velocity", v_outputs, v_targets, v_pre);
+        // gamma alone, the last m rows of the layout.
+        let mut g_targets = constraint_targets(m, nq);
+        let g_targets = g_targets.split_off(velocity_rows);
+        let g_outputs = eq.constraints.gamma.clone();
+        let g_pre = quote! { out.gamma.fill(0.0); };
+        let gamma = function("constraint_gamma", g_outputs, g_targets, g_pre);
         let m = index(m);
         quote! {
             fn constraint_count(&self) -> usize { #m }
             fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) { #body }
             fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) { #to_velocity }
+            fn constraint_gamma(&self, x: &Inputs, out: &mut ConstraintEval) { #gamma }
         }
     };
     let forward_dynamics = match &eq.forward_dynamics {
@@ -228,6 +239,7 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
             forces,
             sensors,
             sensors_to_velocity,
+            sensor_rates,
             constraints,
             forward_dynamics,
         },
@@ -289,6 +301,7 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
         forces,
         sensors: sensors_body,
         sensors_to_velocity,
+        sensor_rates,
         constraints,
         forward_dynamics,
     } = k;
@@ -333,6 +346,7 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
             fn forward_dynamics(&self, x: &Inputs, qdd: &mut [f64]) { #forward_dynamics }
             fn sensors(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_body }
             fn sensors_to_velocity(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensors_to_velocity }
+            fn sensor_rates(&self, x: &Inputs, sensors: &mut [SensorKinematics]) { #sensor_rates }
             #constraints
         }
     }

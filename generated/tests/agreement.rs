@@ -548,9 +548,10 @@ fn a_dense_mass_matrix_is_not_zero_filled_first() {
 /// The velocity-level kernels are the whole ones without the acceleration level: the same
 /// bits in every position, rotation, velocity, Jacobian, Phi, Phi_q and Phi_t, whatever the
 /// Jacobians and constraint rows held (NaN here), and the acceleration biases and gamma left
-/// as they were.
+/// as they were. The rates' kernels are the whole ones' rates and gamma, bit for bit, and
+/// leave the rest alone.
 #[test]
-fn velocity_level_kernels_are_the_whole_ones_without_the_accelerations() {
+fn partial_kernels_are_parts_of_the_whole_ones() {
     let mut checked = [0usize; 2];
     for name in generated::names() {
         let model = generated::by_name(name).unwrap();
@@ -582,6 +583,37 @@ fn velocity_level_kernels_are_the_whole_ones_without_the_accelerations() {
                 assert_eq!(bits(a), bits(b), "{name}: sensor {k}");
                 assert_eq!(a.acceleration_bias, [7.0; 6], "{name}: sensor {k}'s bias");
             }
+            // The rates' part on sensors posed at x: the rates' rows as the whole kernel's,
+            // the pose and the Jacobian left as they were.
+            let mut rates = first.clone();
+            for k in &mut rates {
+                (k.velocity, k.angular_velocity) = ([f64::NAN; 3], [f64::NAN; 3]);
+                k.acceleration_bias = [f64::NAN; 6];
+            }
+            // Structural zeros of the velocities are not written (as in `sensors`).
+            for (k, w) in rates.iter_mut().zip(&whole) {
+                for (v, &wv) in k.velocity.iter_mut().zip(&w.velocity) {
+                    if wv == 0.0 {
+                        *v = 0.0;
+                    }
+                }
+                for (v, &wv) in k.angular_velocity.iter_mut().zip(&w.angular_velocity) {
+                    if wv == 0.0 {
+                        *v = 0.0;
+                    }
+                }
+            }
+            model.sensor_rates(&x, &mut rates);
+            for (k, (a, b)) in rates.iter().zip(&whole).enumerate() {
+                let bits = |k: &SensorKinematics| -> Vec<u64> {
+                    let rows = k.velocity.iter().chain(&k.angular_velocity);
+                    let rows = rows.chain(&k.acceleration_bias);
+                    rows.map(|v| v.to_bits()).collect()
+                };
+                assert_eq!(bits(a), bits(b), "{name}: sensor {k}'s rates");
+                assert_eq!((a.position, a.rotation), (b.position, b.rotation), "{name}: {k}");
+                assert_eq!(a.jacobian, b.jacobian, "{name}: sensor {k}'s Jacobian");
+            }
             checked[0] += ns;
             let mut c = model_api::ConstraintEval::new(m, nq);
             model.constraints(&x, &mut c);
@@ -598,6 +630,17 @@ fn velocity_level_kernels_are_the_whole_ones_without_the_accelerations() {
             };
             assert_eq!(bits(&v), bits(&c), "{name}: constraints");
             assert_eq!(v.gamma, vec![7.0; m], "{name}: gamma");
+            // And the rates' part: gamma alone, the velocity level left as it was.
+            let mut g = model_api::ConstraintEval {
+                gamma: vec![f64::NAN; m],
+                ..v.clone()
+            };
+            model.constraint_gamma(&x, &mut g);
+            let gamma_bits = |e: &model_api::ConstraintEval| -> Vec<u64> {
+                e.gamma.iter().map(|v| v.to_bits()).collect()
+            };
+            assert_eq!(gamma_bits(&g), gamma_bits(&c), "{name}: gamma");
+            assert_eq!(bits(&g), bits(&c), "{name}: gamma's call kept the rows");
             checked[1] += m;
         }
     }

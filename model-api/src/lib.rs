@@ -135,6 +135,13 @@ pub trait Dynamics {
     fn sensors_to_velocity(&self, x: &Inputs, sensors: &mut [SensorKinematics]) {
         self.sensors(x, sensors);
     }
+    /// The rates' part of [`Dynamics::sensors`]: velocities, angular velocities and
+    /// acceleration biases, on sensors whose positions, rotations and Jacobians are those of
+    /// `x`'s positions, time and prescribed motion already (an earlier call there, at other
+    /// rates); a generated model leaves those alone.
+    fn sensor_rates(&self, x: &Inputs, sensors: &mut [SensorKinematics]) {
+        self.sensors(x, sensors);
+    }
     /// Number of loop-closure constraint equations compiled into the model.
     fn constraint_count(&self) -> usize {
         0
@@ -144,6 +151,11 @@ pub trait Dynamics {
     /// [`Dynamics::constraints`] to the velocity level: `Phi`, `Phi_q` and `Phi_t`, with
     /// `gamma` left as it was (the assembly of positions and rates needs no more).
     fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) {
+        self.constraints(x, out);
+    }
+    /// `gamma` of [`Dynamics::constraints`], where `Phi`, `Phi_q` and `Phi_t` are those of
+    /// `x`'s positions already (a generated model leaves them alone).
+    fn constraint_gamma(&self, x: &Inputs, out: &mut ConstraintEval) {
         self.constraints(x, out);
     }
 }

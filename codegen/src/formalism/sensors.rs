@@ -12,6 +12,8 @@ pub const SENSOR_HEADER: usize = 24;
 /// The acceleration bias's rows: all that needs the velocity products (the rest is the
 /// velocity level).
 pub const ACCELERATION_ROWS: std::ops::Range<usize> = 18..24;
+/// The rows that depend on the rates: velocity, angular velocity and acceleration bias.
+pub const RATE_ROWS: std::ops::Range<usize> = 12..24;
 
 /// Flat outputs of every sensor. `x.qdd` must hold zero free accelerations (and the driven
 /// accelerations), so the accelerations are the bias J' q'.

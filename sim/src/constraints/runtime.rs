@@ -22,6 +22,10 @@ pub struct ConstraintContext<'a> {
     pub sensors: &'a [SensorKinematics],
     /// At [`Level::Velocity`] the rows' `gamma` is not read and need not be written.
     pub level: Level,
+    /// Only the rates differ from the last evaluation's inputs (the same positions, time,
+    /// prescribed motion and parameters): the rows' `Phi`, `Phi_q` and `Phi_t` in the buffers
+    /// are still those of this state, and `gamma` is all that must be written.
+    pub rates_only: bool,
 }
 
 /// The rows a runtime constraint writes: `count` equations over the model's nq coordinates.

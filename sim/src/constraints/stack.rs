@@ -76,6 +76,12 @@ impl LastInputs {
             && self.driven.iter().zip(x.driven).all(|(a, b)| a[0] == b[0]);
         self.valid && self.q == x.q && self.t == x.t && driven_values && self.params == x.params
     }
+    /// The same positions and the same rates of the prescribed motion: Phi, Phi_q and Phi_t
+    /// do not depend on anything else.
+    fn same_configuration(&self, x: &Inputs) -> bool {
+        let driven_rates = self.driven.iter().zip(x.driven).all(|(a, b)| a[1] == b[1]);
+        self.same_positions(x) && driven_rates
+    }
     fn same(&self, x: &Inputs) -> bool {
         self.same_positions(x) && self.qd == x.qd && self.driven == x.driven
     }
@@ -195,11 +201,18 @@ impl ConstraintStack {
         if self.last.covers(x, level) {
             return Ok(());
         }
+        // Only the rates changed: Phi, Phi_q and Phi_t stand, the rest follows the rates.
+        let rates_only = self.last.same_configuration(x);
+        if rates_only && level == Level::Velocity {
+            self.gamma.fill(f64::NAN);
+            self.last.store(x, level);
+            return Ok(());
+        }
         if !self.last.same_positions(x) {
             self.positions_generation += 1;
         }
         self.last.valid = false;
-        let result = self.compute(sys, x, level);
+        let result = self.compute(sys, x, level, rates_only);
         match result {
             Ok(()) => self.last.store(x, level),
             Err(_) => self.positions_generation += 1,
@@ -207,11 +220,14 @@ impl ConstraintStack {
         result
     }
 
+    /// The rows at `x` to `level`; with `rates_only` (the last evaluation had x's
+    /// configuration) only what depends on the rates.
     fn compute(
         &mut self,
         sys: &ConstrainedSystem,
         x: &Inputs,
         level: Level,
+        rates_only: bool,
     ) -> Result<(), ConstraintError> {
         let whole = level == Level::Acceleration;
         let (n, mm) = (self.n, self.m_model);
@@ -227,23 +243,25 @@ impl ConstraintStack {
             });
         }
         if mm > 0 {
-            if whole {
-                sys.model.constraints(x, &mut self.model_eval);
-            } else {
-                sys.model.constraints_to_velocity(x, &mut self.model_eval);
+            match (whole, rates_only) {
+                (true, true) => sys.model.constraint_gamma(x, &mut self.model_eval),
+                (true, false) => sys.model.constraints(x, &mut self.model_eval),
+                (false, _) => sys.model.constraints_to_velocity(x, &mut self.model_eval),
             }
             let e = &self.model_eval;
-            self.phi.as_mut_slice()[..mm].copy_from_slice(&e.phi[..mm]);
-            self.phi_t.as_mut_slice()[..mm].copy_from_slice(&e.phi_t[..mm]);
+            if !rates_only {
+                self.phi.as_mut_slice()[..mm].copy_from_slice(&e.phi[..mm]);
+                self.phi_t.as_mut_slice()[..mm].copy_from_slice(&e.phi_t[..mm]);
+                rows_into(&mut self.phi_q, 0, &e.phi_q[..mm * n]);
+            }
             self.gamma.as_mut_slice()[..mm].copy_from_slice(&e.gamma[..mm]);
-            rows_into(&mut self.phi_q, 0, &e.phi_q[..mm * n]);
         }
         if !sys.runtime.is_empty() {
             if !self.sensors.is_empty() {
-                if whole {
-                    sys.model.sensors(x, &mut self.sensors);
-                } else {
-                    sys.model.sensors_to_velocity(x, &mut self.sensors);
+                match (whole, rates_only) {
+                    (true, true) => sys.model.sensor_rates(x, &mut self.sensors),
+                    (true, false) => sys.model.sensors(x, &mut self.sensors),
+                    (false, _) => sys.model.sensors_to_velocity(x, &mut self.sensors),
                 }
             }
             let ctx = ConstraintContext {
@@ -251,6 +269,7 @@ impl ConstraintStack {
                 x,
                 sensors: &self.sensors,
                 level,
+                rates_only,
             };
             let mut r0 = 0;
             for c in sys.runtime {
@@ -267,20 +286,22 @@ impl ConstraintStack {
                 r0 += k;
             }
             let rows = mm..mm + r0;
-            self.phi.as_mut_slice()[rows.clone()].copy_from_slice(&self.rt_phi[..r0]);
-            self.phi_t.as_mut_slice()[rows.clone()].copy_from_slice(&self.rt_phi_t[..r0]);
+            if !rates_only {
+                self.phi.as_mut_slice()[rows.clone()].copy_from_slice(&self.rt_phi[..r0]);
+                self.phi_t.as_mut_slice()[rows.clone()].copy_from_slice(&self.rt_phi_t[..r0]);
+                rows_into(&mut self.phi_q, mm, &self.rt_phi_q[..r0 * n]);
+            }
             self.gamma.as_mut_slice()[rows].copy_from_slice(&self.rt_gamma[..r0]);
-            rows_into(&mut self.phi_q, mm, &self.rt_phi_q[..r0 * n]);
         }
         if !whole {
             // Not of this state: a reader that should have asked for a whole evaluation sees NaN.
             self.gamma.fill(f64::NAN);
         }
-        if !(all_finite(self.phi.as_slice())
-            && all_finite(self.phi_q.as_slice())
-            && all_finite(self.phi_t.as_slice())
-            && (!whole || all_finite(self.gamma.as_slice())))
-        {
+        let rows_finite = rates_only
+            || (all_finite(self.phi.as_slice())
+                && all_finite(self.phi_q.as_slice())
+                && all_finite(self.phi_t.as_slice()));
+        if !(rows_finite && (!whole || all_finite(self.gamma.as_slice()))) {
             return Err(ConstraintError::NonFinite {
                 t: x.t,
                 what: "constraints",

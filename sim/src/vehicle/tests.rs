@@ -23,6 +23,7 @@ fn rows(v: &Vehicle, q: &[f64], qd: &[f64], t: f64) -> [Vec<f64>; 4] {
         x: &x,
         sensors: &sensors,
         level: crate::constraints::Level::Acceleration,
+        rates_only: false,
     };
     let (mut phi, mut phi_q, mut phi_t, mut gamma) =
         (vec![0.0; m], vec![0.0; m * n], vec![0.0; m], vec![0.0; m]);
@@ -379,7 +380,7 @@ fn one_segment_track_has_no_joint_events() {
 /// A velocity-level evaluation of BA's constraint stack (its loop rows and the tread rows)
 /// gives the whole evaluation's Phi, Phi_q and Phi_t to the bit and NaN for gamma; a whole
 /// evaluation at the same state afterwards computes gamma, and a velocity-level one after that
-/// keeps it.
+/// keeps it. At other rates only the rates' part is evaluated again.
 #[test]
 fn velocity_level_constraints_are_the_whole_ones_without_gamma() {
     use crate::constraints::ConstraintStack;
@@ -418,5 +419,28 @@ fn velocity_level_constraints_are_the_whole_ones_without_gamma() {
         assert_eq!(gamma(&stack), gamma(&whole));
         assert_eq!(bits(&stack), bits(&whole));
         assert!(stack.sensors_at(&x).is_some());
+
+        // Other rates at the same configuration: a velocity-level evaluation leaves the rows
+        // (and gamma NaN); a whole one then computes the rates' part only, and it is a fresh
+        // whole evaluation's, Phi_t but for the rounding of n . v - Phi_q q'.
+        let qd2: Vec<f64> = qd.iter().map(|v| 1.1 * v + 0.01).collect();
+        let x2 = Inputs { qd: &qd2, ..x };
+        stack.evaluate_to_velocity(sys, &x2).unwrap();
+        assert_eq!(bits(&stack), bits(&whole));
+        assert!(stack.gamma.iter().all(|g| g.is_nan()) && stack.sensors_at(&x2).is_none());
+        stack.evaluate(sys, &x2).unwrap();
+        let mut fresh = ConstraintStack::new(sys);
+        fresh.evaluate(sys, &x2).unwrap();
+        assert_eq!(gamma(&stack), gamma(&fresh));
+        let rows = |s: &ConstraintStack| {
+            let rows = s.phi.iter().chain(s.phi_q.iter());
+            rows.map(|v| v.to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!(rows(&stack), rows(&fresh));
+        for (a, b) in stack.phi_t.iter().zip(fresh.phi_t.iter()) {
+            assert!((a - b).abs() <= 1e-13, "Phi_t {a} vs {b}");
+        }
+        let (ours, theirs) = (stack.sensors_at(&x2).unwrap(), fresh.sensors_at(&x2).unwrap());
+        assert_eq!(ours, theirs);
     });
 }

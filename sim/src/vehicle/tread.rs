@@ -186,8 +186,10 @@ impl RuntimeConstraint for TreadRows<'_> {
         for (i, wheel) in self.rows.wheels.iter().enumerate() {
             let sensor = &ctx.sensors[wheel.sensor];
             let geometry = cache.geometry(self.rows, i, sensor, ctx.x.t);
-            let row = &mut out.phi_q[i * nq..(i + 1) * nq];
-            (out.phi[i], out.phi_t[i]) = tread_row(&geometry, sensor, ctx.x.qd, row);
+            if !ctx.rates_only {
+                let row = &mut out.phi_q[i * nq..(i + 1) * nq];
+                (out.phi[i], out.phi_t[i]) = tread_row(&geometry, sensor, ctx.x.qd, row);
+            }
             if ctx.level == Level::Acceleration {
                 out.gamma[i] = tread_gamma(&geometry, sensor);
             }
