@@ -611,7 +611,11 @@ fn partial_kernels_are_parts_of_the_whole_ones() {
                     rows.map(|v| v.to_bits()).collect()
                 };
                 assert_eq!(bits(a), bits(b), "{name}: sensor {k}'s rates");
-                assert_eq!((a.position, a.rotation), (b.position, b.rotation), "{name}: {k}");
+                assert_eq!(
+                    (a.position, a.rotation),
+                    (b.position, b.rotation),
+                    "{name}: {k}"
+                );
                 assert_eq!(a.jacobian, b.jacobian, "{name}: sensor {k}'s Jacobian");
             }
             checked[0] += ns;

@@ -130,6 +130,9 @@ pub struct ReducerStats {
     /// Searches for a better partition (each one pivoted elimination of the scaled Jacobian);
     /// a search that finds the current partition best changes nothing.
     pub searches: usize,
+    /// Reduced mass matrices formed and factored (P^T M P, B, T, M~, Cholesky): one per new
+    /// configuration, none for a change of the rates alone.
+    pub mass_reductions: usize,
 }
 
 /// Divergence test of a Newton iteration. Newton contracts near a solution; from a rough start
@@ -202,6 +205,9 @@ pub struct Reducer {
     r_m: Vec<f64>,
     /// Cholesky factor of M~ (k x k, lower triangle).
     chol: Vec<f64>,
+    /// What P^T M P, B, T, M~ and its factor were made from, as `lu_key`: they depend on the
+    /// positions alone, and a Jacobian's rate columns change only the rates.
+    positions_key: Option<(u64, u64, usize)>,
     vdd: Vec<f64>,
     rhs_m: Vec<f64>,
     q_backup: Vec<f64>,
@@ -267,6 +273,7 @@ impl Reducer {
             chooser: Chooser::new(m, n),
             phi_u: FactoredPhiU::new(m),
             lu_key: None,
+            positions_key: None,
             spare: FactoredPhiU::new(m),
             cand_dep: Vec::with_capacity(n),
             cand_ind: Vec::with_capacity(n),
@@ -821,7 +828,8 @@ impl Reducer {
     }
 
     /// The state-dependent part: constraints, M and Q, partition, B = Phi_u^-1 Phi_v,
-    /// a = Phi_u^-1 gamma, T = M_uv - M_uu B, M~ and its Cholesky factor.
+    /// a = Phi_u^-1 gamma, T = M_uv - M_uu B, M~ and its Cholesky factor (all but a and Q kept
+    /// while the positions are).
     fn prepare(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
         let t = x.t;
         self.prepared = false;
@@ -832,13 +840,24 @@ impl Reducer {
             return Err(self.singular_error(t, cond));
         }
         self.out.condition = cond;
-        self.permute_mass();
-        self.eliminate();
-        self.reduce_mass();
-        let k = self.k();
-        if let Err(pivot) = dense::cholesky(&mut self.chol[..k * k], k) {
-            return Err(ConstraintError::MassNotPositiveDefinite { t, pivot });
+        let key = (
+            self.stack.positions_generation,
+            self.layout,
+            self.partition.choices,
+        );
+        if self.positions_key != Some(key) {
+            self.positions_key = None;
+            self.permute_mass();
+            self.eliminate();
+            self.reduce_mass();
+            let k = self.k();
+            if let Err(pivot) = dense::cholesky(&mut self.chol[..k * k], k) {
+                return Err(ConstraintError::MassNotPositiveDefinite { t, pivot });
+            }
+            self.positions_key = Some(key);
+            self.stats.mass_reductions += 1;
         }
+        self.eliminate_gamma();
         self.prepared = true;
         Ok(())
     }
@@ -858,7 +877,17 @@ impl Reducer {
         }
     }
 
-    /// B = Phi_u^-1 Phi_v, a = Phi_u^-1 gamma and T = M_uv - M_uu B (all m x k column-major).
+    /// a = Phi_u^-1 gamma (the rates' part of the elimination).
+    fn eliminate_gamma(&mut self) {
+        let ma = self.jac.m;
+        for (v, &r) in self.a[..ma].iter_mut().zip(&self.jac.rows) {
+            *v = self.stack.gamma[r];
+        }
+        self.phi_u
+            .solve(&self.jac, &self.partition.dependent, &mut self.a);
+    }
+
+    /// B = Phi_u^-1 Phi_v and T = M_uv - M_uu B (both m x k column-major).
     fn eliminate(&mut self) {
         let (n, ma, k) = (self.n, self.jac.m, self.k());
         let (jac, dep) = (&self.jac, &self.partition.dependent);
@@ -870,10 +899,6 @@ impl Reducer {
             }
             self.phi_u.solve(jac, dep, col);
         }
-        for (v, &r) in self.a[..ma].iter_mut().zip(&jac.rows) {
-            *v = self.stack.gamma[r];
-        }
-        self.phi_u.solve(jac, dep, &mut self.a);
         for c in 0..k {
             let tc = &mut self.t_mk[c * ma..(c + 1) * ma];
             tc.copy_from_slice(&self.mp[(ma + c) * n..(ma + c) * n + ma]);

@@ -243,6 +243,35 @@ fn four_bar_state(
     (q, qd)
 }
 
+/// A change of the rates alone keeps the reduced mass matrix and its factors (they depend on
+/// the positions): the accelerations and multipliers are a fresh reducer's, bit for bit, and
+/// new positions form them again.
+#[test]
+fn the_reduced_mass_is_kept_while_only_the_rates_change() {
+    let fb = FourBar::standard(9.81);
+    let sys = ConstrainedSystem::new(&fb);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    let (q, qd) = four_bar_state(&fb, &mut red, 0.7, 3.0);
+    let (q2, _) = four_bar_state(&fb, &mut red, 1.9, 3.0);
+    let bits = |r: &Reduced| -> Vec<u64> {
+        let values = r.qdd.iter().chain(r.lambda.iter());
+        values.map(|v| v.to_bits()).collect()
+    };
+    let fresh = |q: &[f64], qd: &[f64]| {
+        let mut other = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+        bits(other.accelerations(&sys, &inputs(q, qd, 0.0)).unwrap())
+    };
+    red.accelerations(&sys, &inputs(&q, &qd, 0.0)).unwrap();
+    let before = red.stats().mass_reductions;
+    let faster: Vec<f64> = qd.iter().map(|v| 2.5 * v).collect();
+    let r = bits(red.accelerations(&sys, &inputs(&q, &faster, 0.0)).unwrap());
+    assert_eq!(red.stats().mass_reductions, before, "kept for new rates");
+    assert_eq!(r, fresh(&q, &faster));
+    let r = bits(red.accelerations(&sys, &inputs(&q2, &faster, 0.0)).unwrap());
+    assert_eq!(red.stats().mass_reductions, before + 1, "formed for new positions");
+    assert_eq!(r, fresh(&q2, &faster));
+}
+
 #[test]
 fn partitioning_and_augmented_agree_at_random_states() {
     let fb = FourBar::standard(9.81);

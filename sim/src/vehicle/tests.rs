@@ -440,7 +440,10 @@ fn velocity_level_constraints_are_the_whole_ones_without_gamma() {
         for (a, b) in stack.phi_t.iter().zip(fresh.phi_t.iter()) {
             assert!((a - b).abs() <= 1e-13, "Phi_t {a} vs {b}");
         }
-        let (ours, theirs) = (stack.sensors_at(&x2).unwrap(), fresh.sensors_at(&x2).unwrap());
+        let (ours, theirs) = (
+            stack.sensors_at(&x2).unwrap(),
+            fresh.sensors_at(&x2).unwrap(),
+        );
         assert_eq!(ours, theirs);
     });
 }
