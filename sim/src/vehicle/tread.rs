@@ -99,12 +99,21 @@ impl TreadConstraints {
     }
 }
 
+/// The largest offset of a contact from its hint that starts the next search (m): a wheel's
+/// contact lies within centimetres of its design place unless something has gone far wrong,
+/// and then the hint is the safer start.
+const SEARCH_OFFSET_REACH: f64 = 0.2;
+
 /// The last contact geometry of each wheel, keyed by the wheel's centre and axle: one right-hand
 /// side evaluates the rows at the same pose several times (Newton's last iterate, the rates,
-/// the accelerations) and the contact forces there again. Workspace data, one per worker.
+/// the accelerations) and the contact forces there again. At a new pose the contact's search
+/// starts from the last one's offset from the drive's hint (a wheel moves by millimetres
+/// between evaluations): one arc-length iteration fewer than from the hint. Workspace data,
+/// one per worker.
 #[derive(Debug, Clone, Default)]
 pub struct TreadCache {
-    entries: Vec<Option<([f64; 6], TreadGeometry)>>,
+    /// Per wheel: the pose's key, its geometry, and the contact's arc length less the hint.
+    entries: Vec<Option<([f64; 6], TreadGeometry, f64)>>,
     pub hits: usize,
     pub misses: usize,
 }
@@ -135,16 +144,19 @@ impl TreadCache {
             r[4],
             r[7],
         ];
-        if let Some((k, g)) = &self.entries[i]
-            && *k == key
-        {
-            self.hits += 1;
-            return *g;
-        }
+        let last_offset = match &self.entries[i] {
+            Some((k, g, _)) if *k == key => {
+                self.hits += 1;
+                return *g;
+            }
+            Some((_, _, offset)) if offset.abs() <= SEARCH_OFFSET_REACH => *offset,
+            _ => 0.0,
+        };
         self.misses += 1;
         let wheel = &rows.wheels[i];
-        let g = wheel_geometry(&rows.track, wheel, sensor, rows.arc_length_hint(wheel, t));
-        self.entries[i] = Some((key, g));
+        let hint = rows.arc_length_hint(wheel, t);
+        let g = wheel_geometry(&rows.track, wheel, sensor, hint + last_offset);
+        self.entries[i] = Some((key, g, g.s - hint));
         g
     }
 }
