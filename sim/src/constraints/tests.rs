@@ -268,7 +268,11 @@ fn the_reduced_mass_is_kept_while_only_the_rates_change() {
     assert_eq!(red.stats().mass_reductions, before, "kept for new rates");
     assert_eq!(r, fresh(&q, &faster));
     let r = bits(red.accelerations(&sys, &inputs(&q2, &faster, 0.0)).unwrap());
-    assert_eq!(red.stats().mass_reductions, before + 1, "formed for new positions");
+    assert_eq!(
+        red.stats().mass_reductions,
+        before + 1,
+        "formed for new positions"
+    );
     assert_eq!(r, fresh(&q2, &faster));
 }
 

@@ -447,3 +447,50 @@ fn velocity_level_constraints_are_the_whole_ones_without_gamma() {
         assert_eq!(ours, theirs);
     });
 }
+
+/// A contact search started from the last contact's offset (a warm cache) finds the contact a
+/// search from the drive's hint finds, to the search's tolerance.
+#[test]
+fn a_warm_contact_search_finds_the_cold_ones_contact() {
+    let v = vehicle("bi", Track::study());
+    let n = v.nq();
+    let mut driven = vec![[0.0; 3]; v.model().info().driven.len()];
+    let (q0, qd) = perturbed_state(&v, 9, 2e-3);
+    let mut q1 = q0.clone();
+    for (a, b) in q1.iter_mut().zip(perturbed_state(&v, 10, 1e-4).0) {
+        *a += b;
+    }
+    let t = 1.6;
+    v.drive().drive(v.track(), t, &mut driven);
+    let sensors_at = |q: &[f64]| {
+        let x = Inputs {
+            q,
+            qd: &qd,
+            driven: &driven,
+            t,
+            params: &v.params,
+        };
+        let mut sensors = vec![SensorKinematics::new(n); v.model().info().sensors.len()];
+        v.model().sensors(&x, &mut sensors);
+        sensors
+    };
+    let (s0, s1) = (sensors_at(&q0), sensors_at(&q1));
+    let mut warm = TreadCache::new(v.wheels.len());
+    for (i, w) in v.tread.wheels.iter().enumerate() {
+        warm.geometry(&v.tread, i, &s0[w.sensor], t);
+        let mut cold = TreadCache::new(v.wheels.len());
+        let (a, b) = (
+            warm.geometry(&v.tread, i, &s1[w.sensor], t),
+            cold.geometry(&v.tread, i, &s1[w.sensor], t),
+        );
+        assert!((a.s - b.s).abs() < 1e-11, "wheel {i}: s {} vs {}", a.s, b.s);
+        assert!(
+            (a.gap - b.gap).abs() < 1e-14,
+            "wheel {i}: gap {} vs {}",
+            a.gap,
+            b.gap
+        );
+        assert!((a.normal - b.normal).norm() < 1e-14, "wheel {i}");
+    }
+    assert_eq!(warm.misses, 2 * v.wheels.len());
+}
