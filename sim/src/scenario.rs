@@ -384,6 +384,7 @@ impl Scenario {
                 flange: self.flange,
                 groove: self.groove,
                 front_wheels_at: 0.0,
+                assembly_tolerance: crate::vehicle::assembly_tolerance(self.integrator.atol),
             },
         )
     }

@@ -52,6 +52,16 @@ use std::fmt;
 /// 1e-6 N, 20 % fewer loop iterations (BA 4.35 -> 3.47 per evaluation) with the wheel forces'
 /// error against the rtol 1e-9 references unchanged to two digits (docs/performance.md).
 pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-4;
+
+/// The assembly's position tolerance (m) for an integration at absolute tolerance `atol`: a
+/// hundredth of it, so that the constraint residual stays far below the error the integrator
+/// allows, and never below 1e-12 m (rounding on coordinates of tens of metres). The study's
+/// atol of 1e-8 m gives 1e-10 m: against 1e-12 m, a third as many Newton corrections and BA
+/// 4.7 % fewer instructions per right-hand side, the wheel forces' RMS errors against the
+/// rtol 1e-9 references unchanged (docs/performance.md, 21 December).
+pub fn assembly_tolerance(atol: f64) -> f64 {
+    (0.01 * atol).max(1e-12)
+}
 /// Iteration limit of the normal-creep loop (it contracts by 0.01 to 0.02 per iteration; from
 /// the 1 to 40 N by which a new step's state moves the loads it takes 3 to 4).
 pub const MAX_LOOP_ITERATIONS: usize = 60;
@@ -73,6 +83,9 @@ pub struct VehicleSettings {
     pub groove: Option<GrooveParameters>,
     /// Arc length of the front wheels at t = 0 (m); the study starts them at the track's start.
     pub front_wheels_at: f64,
+    /// Newton on the constraint positions stops at this residual (m or rad);
+    /// [`assembly_tolerance`] gives it for an integrator's atol.
+    pub assembly_tolerance: f64,
 }
 
 /// Why building or evaluating a vehicle failed.
@@ -175,6 +188,7 @@ pub struct Vehicle {
     static_load: StaticLoad,
     /// Arc lengths of the joints between track segments (where the curvature's rate jumps).
     track_joints: Vec<f64>,
+    assembly_tolerance: f64,
 }
 
 /// Everything one evaluation finds out about a wheel.
@@ -349,6 +363,7 @@ impl Vehicle {
             params,
             static_load,
             track_joints,
+            assembly_tolerance: settings.assembly_tolerance,
         };
         vehicle.place(settings.front_wheels_at)?;
         Ok(vehicle)
@@ -446,9 +461,11 @@ impl Vehicle {
         let info = self.model.info();
         let n = info.nq();
         let tread_cache = RefCell::new(TreadCache::new(self.wheels.len()));
-        let reducer = self.with_system(&tread_cache, |sys| {
-            Reducer::new(sys, ReducerOptions::default())
-        })?;
+        let options = ReducerOptions {
+            position_tol: self.assembly_tolerance,
+            ..ReducerOptions::default()
+        };
+        let reducer = self.with_system(&tread_cache, |sys| Reducer::new(sys, options))?;
         Ok(VehicleWorkspace {
             reducer,
             tread_cache,

@@ -78,6 +78,7 @@ fn vehicle(name: &str, track: Track) -> Vehicle {
             flange: FlangeParameters::default(),
             groove: Some(GrooveParameters::default()),
             front_wheels_at: 0.0,
+            assembly_tolerance: 1e-12,
         },
     )
     .unwrap()
@@ -493,4 +494,21 @@ fn a_warm_contact_search_finds_the_cold_ones_contact() {
         assert!((a.normal - b.normal).norm() < 1e-14, "wheel {i}");
     }
     assert_eq!(warm.misses, 2 * v.wheels.len());
+}
+
+/// The assembly's tolerance follows the integrator's: a hundredth of atol, not below 1e-12 m;
+/// a vehicle given a tolerance that is not a positive number cannot make a workspace.
+#[test]
+fn the_assembly_tolerance_is_a_hundredth_of_atol() {
+    assert_eq!(assembly_tolerance(1e-8), 1e-10);
+    assert_eq!(assembly_tolerance(1e-11), 1e-12);
+    assert_eq!(assembly_tolerance(1e-6), 1e-8);
+    let mut v = vehicle("bw", Track::study());
+    v.assembly_tolerance = 0.0;
+    let error = v
+        .workspace()
+        .err()
+        .expect("a zero tolerance is refused")
+        .to_string();
+    assert!(error.contains("position_tol"), "{error}");
 }
