@@ -450,7 +450,8 @@ fn velocity_level_constraints_are_the_whole_ones_without_gamma() {
 }
 
 /// A contact search started from the last contact's offset (a warm cache) finds the contact a
-/// search from the drive's hint finds, to the search's tolerance.
+/// search from the drive's hint finds, to the search's tolerance; the same pose again is not
+/// searched.
 #[test]
 fn a_warm_contact_search_finds_the_cold_ones_contact() {
     let v = vehicle("bi", Track::study());
@@ -492,8 +493,11 @@ fn a_warm_contact_search_finds_the_cold_ones_contact() {
             b.gap
         );
         assert!((a.normal - b.normal).norm() < 1e-14, "wheel {i}");
+        // The same pose again is the cache's.
+        assert_eq!(warm.geometry(&v.tread, i, &s1[w.sensor], t), a);
     }
     assert_eq!(warm.misses, 2 * v.wheels.len());
+    assert_eq!(warm.hits, v.wheels.len());
 }
 
 /// The assembly's tolerance follows the integrator's: a hundredth of atol, not below 1e-12 m;
