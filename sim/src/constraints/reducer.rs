@@ -205,8 +205,9 @@ pub struct Reducer {
     r_m: Vec<f64>,
     /// Cholesky factor of M~ (k x k, lower triangle).
     chol: Vec<f64>,
-    /// What P^T M P, B, T, M~ and its factor were made from, as `lu_key`: they depend on the
-    /// positions alone, and a Jacobian's rate columns change only the rates.
+    /// What P^T M P, B, T, M~ and its factor were made from ([`Reducer::factors_key`], as
+    /// `lu_key`): they depend on the positions alone, and a Jacobian's rate columns change only
+    /// the rates.
     positions_key: Option<(u64, u64, usize)>,
     vdd: Vec<f64>,
     rhs_m: Vec<f64>,
@@ -461,6 +462,16 @@ impl Reducer {
         Ok(())
     }
 
+    /// What the factors of Phi_u and the position-only parts of the reduction are made from:
+    /// (Phi_q's generation, layout, partition choice).
+    fn factors_key(&self) -> (u64, u64, usize) {
+        (
+            self.stack.positions_generation,
+            self.layout,
+            self.partition.choices,
+        )
+    }
+
     /// The scaled Jacobian of the evaluated Phi_q (kept while the positions and the layout are).
     fn load_jacobian(&mut self) {
         let key = (self.stack.positions_generation, self.layout);
@@ -474,11 +485,7 @@ impl Reducer {
     /// are); returns kappa.
     fn factor_current(&mut self) -> f64 {
         self.load_jacobian();
-        let key = (
-            self.stack.positions_generation,
-            self.layout,
-            self.partition.choices,
-        );
+        let key = self.factors_key();
         if self.lu_key != Some(key) {
             self.phi_u.factor(&self.jac, &self.partition.dependent);
             self.lu_key = Some(key);
@@ -517,11 +524,7 @@ impl Reducer {
         }
         if factored {
             std::mem::swap(&mut self.phi_u, &mut self.spare);
-            self.lu_key = Some((
-                self.stack.positions_generation,
-                self.layout,
-                self.partition.choices,
-            ));
+            self.lu_key = Some(self.factors_key());
         }
         self.factor_current()
     }
@@ -654,7 +657,7 @@ impl Reducer {
         let key = (self.stack.positions_generation, self.layout);
         if self.converged_generation != Some(key.0)
             || self.jac_key != Some(key)
-            || self.lu_key != Some((key.0, key.1, self.partition.choices))
+            || self.lu_key != Some(self.factors_key())
         {
             return;
         }
@@ -840,11 +843,7 @@ impl Reducer {
             return Err(self.singular_error(t, cond));
         }
         self.out.condition = cond;
-        let key = (
-            self.stack.positions_generation,
-            self.layout,
-            self.partition.choices,
-        );
+        let key = self.factors_key();
         if self.positions_key != Some(key) {
             self.positions_key = None;
             self.permute_mass();

@@ -62,6 +62,7 @@ pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-4;
 pub fn assembly_tolerance(atol: f64) -> f64 {
     (0.01 * atol).max(1e-12)
 }
+
 /// Iteration limit of the normal-creep loop (it contracts by 0.01 to 0.02 per iteration; from
 /// the 1 to 40 N by which a new step's state moves the loads it takes 3 to 4).
 pub const MAX_LOOP_ITERATIONS: usize = 60;
