@@ -27,7 +27,7 @@ command -v sbatch >/dev/null || fail "no sbatch: start a cluster first (scripts/
 scontrol ping | grep -q UP || fail "slurmctld does not answer (scripts/slurm-local.sh)"
 
 say "building tram (release)"
-(cd "$repo" && cargo build --release -q -p sim --bin tram)
+(cd "$repo" && cargo build --release -q -p tram)
 export TRAM=${CARGO_TARGET_DIR:-$repo/target}/release/tram
 [[ -x $TRAM ]] || fail "no $TRAM after the build"
 

@@ -17,7 +17,7 @@ target=${CARGO_TARGET_DIR:-$root/target}
 bodies=${BODIES-4 8 16 32}
 twins=${TWINS-double_pendulum free_body spatial_chain bogie_tree bw tram3}
 cd "$root"
-cargo build --release -p sim --bin tram
+cargo build --release -p tram
 cargo build --release -p model-spec --example dense_chain
 # the release-profile model-api (release/deps also holds the unoptimised build-script copy)
 cargo build --release -p model-api

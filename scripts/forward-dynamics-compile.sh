@@ -16,7 +16,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=$(mkdir -p "${1:-/tmp/forward-dynamics-compile}" && cd "${1:-/tmp/forward-dynamics-compile}" && pwd)
 target=${CARGO_TARGET_DIR:-$root/target}
 cd "$root"
-cargo build --release -p sim --bin tram
+cargo build --release -p tram
 cargo build --release -p model-spec --example dense_chain
 # the release-profile model-api (release/deps also holds the unoptimised build-script copy)
 cargo build --release -p model-api

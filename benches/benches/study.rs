@@ -6,7 +6,7 @@
 //!
 //! `cargo bench -p benches --bench study`
 use benches::timed;
-use sim::output::ResultFiles;
+use tram::output::ResultFiles;
 use sim::run::{RunStatus, run};
 use sim::scenario::{Scenario, ScenarioRequest};
 use sim::vehicle::layout;

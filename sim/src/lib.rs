@@ -1,14 +1,11 @@
-//! The runtime: track geometry, wheel-rail contact, constraint reduction, integration, and the
-//! `tram` command-line program's subcommands.
-pub mod cli;
+//! The runtime: track geometry, wheel-rail contact, constraint reduction, integration, the
+//! vehicles, scenarios and runs. It knows nothing of files, plots or the command line: the
+//! `tram` program (`sim/app/`) uses it through this crate's public API.
 pub mod constraints;
 pub mod contact;
 pub mod integrate;
 pub mod loads;
-pub mod output;
-pub mod plots;
 pub mod run;
 pub mod scenario;
-pub mod sweep;
 pub mod track;
 pub mod vehicle;

@@ -480,6 +480,15 @@ pub fn flange_contact_near(
     }
 }
 
+/// Nadal's limit of Y/Q (Nadal 1908): the flange of angle `flange_angle` (rad, from the
+/// horizontal) starts to climb the rail when the friction `friction` at its contact, acting
+/// up the flange, can no longer hold the wheel down:
+/// `Y/Q = (tan delta - mu) / (1 + mu tan delta)`.
+pub fn nadal_limit(flange_angle: f64, friction: f64) -> f64 {
+    let t = flange_angle.tan();
+    (t - friction) / (1.0 + friction * t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

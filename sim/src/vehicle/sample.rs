@@ -264,7 +264,7 @@ pub fn body_pose(position: [f64; 3], r: &Matrix3<f64>, spins: bool) -> BodyPose 
 mod tests {
     use super::*;
     use crate::contact::flange::{FLANGE_ANGLE, FlangeFace};
-    use crate::output::nadal_limit;
+    use crate::contact::flange::nadal_limit;
     use nalgebra::Rotation3;
 
     /// Every field distinct: a field the combination forgot would come out zero.

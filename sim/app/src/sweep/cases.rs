@@ -1,7 +1,7 @@
 //! The case list of a sweep: the models times the Cartesian product of the grid axes, each case
 //! resolved to a checked [`Scenario`] before anything runs; and the shards that partition it.
 
-use crate::scenario::{Scenario, ScenarioRequest};
+use sim::scenario::{Scenario, ScenarioRequest};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -375,7 +375,7 @@ mod tests {
         assert_eq!((c.id, c.model), (7, "ba"));
         assert_eq!(c.values, ["6", "right", "0.3"]);
         assert_eq!(c.scenario.speed, 6.0);
-        assert_eq!(c.scenario.curve, crate::track::Side::Right);
+        assert_eq!(c.scenario.curve, sim::track::Side::Right);
         assert_eq!(c.scenario.contact.tread_friction, 0.3);
         assert_eq!(c.scenario.models.len(), 1);
         assert_eq!(plan.cases[5].values, ["8", "right", "0.3"]);

@@ -3,9 +3,9 @@
 mod common;
 use common::tram;
 use serde_json::Value;
-use sim::output::{ResultFiles, summary_json};
+use tram::output::{ResultFiles, summary_json};
 use sim::scenario::{Scenario, ScenarioRequest};
-use sim::sweep::{
+use tram::sweep::{
     BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, TIMING_COLUMNS,
     figure_columns, run_sweep, split,
 };

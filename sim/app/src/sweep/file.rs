@@ -7,7 +7,7 @@
 
 use super::cases::{BaseSettings, CaseList, GridAxis, REQUEST_FIELDS, SweepDefinition, SweepPlan};
 use super::sample::{SampleMethod, sample};
-use crate::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
+use sim::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
 use model_spec::diagnostic::{Diagnostic, Diagnostics, hint, position};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -653,7 +653,7 @@ curve = "right"
         assert_eq!(plan.cases[1].values, ["6", "0.4", "1000000", ""]);
         assert_eq!(plan.cases[5].values, ["7", "", "", "right"]);
         let c = &plan.cases[5].scenario;
-        assert_eq!((c.speed, c.curve), (7.0, crate::track::Side::Right));
+        assert_eq!((c.speed, c.curve), (7.0, sim::track::Side::Right));
         assert_eq!(
             c.contact.tread_friction,
             Scenario::default().contact.tread_friction
@@ -716,7 +716,7 @@ tread_friction = [0.2, 0.45]
     /// The example of docs/sweep.md is a valid sweep file, of the size it says.
     #[test]
     fn the_documented_example_is_valid() {
-        let doc = include_str!("../../../docs/sweep.md");
+        let doc = include_str!("../../../../docs/sweep.md");
         let start = doc.find("```toml\n").expect("a toml block") + "```toml\n".len();
         let text = &doc[start..start + doc[start..].find("```").unwrap()];
         let f = file(text);

@@ -3,9 +3,9 @@
 use super::format::{Rows, write_general};
 use super::summary::{SummaryBuilder, SummarySetup};
 use super::{temporary_path, write_atomically};
-use crate::run::Sink;
-use crate::scenario::Scenario;
-use crate::vehicle::{Sample, Vehicle};
+use sim::run::Sink;
+use sim::scenario::Scenario;
+use sim::vehicle::{Sample, Vehicle};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};

@@ -4,8 +4,8 @@
 //! lateral force and per axle the track-shifting force against Prud'homme's limit.
 
 use super::field::{EVALUATION_LENGTH, SlidingMean, Window, nadal_limit, prudhomme_limit};
-use crate::track::Side;
-use crate::vehicle::{Sample, WheelSample};
+use sim::track::Side;
+use sim::vehicle::{Sample, WheelSample};
 use serde_json::{Map, Value, json};
 
 /// The per-wheel quantities the summary reports a peak and a steady value of, by their
@@ -100,7 +100,7 @@ pub struct SummarySetup {
 }
 
 impl SummarySetup {
-    pub fn of(scenario: &crate::scenario::Scenario, vehicle: &crate::vehicle::Vehicle) -> Self {
+    pub fn of(scenario: &sim::scenario::Scenario, vehicle: &sim::vehicle::Vehicle) -> Self {
         SummarySetup {
             duration: scenario.duration,
             speed: scenario.speed,
@@ -360,12 +360,12 @@ pub fn side_name(side: Side) -> &'static str {
 /// summary.json of one bogie's run (keys sorted: the same run gives the same bytes except
 /// `wall_s` and `realtime_factor`).
 pub fn summary_json(
-    scenario: &crate::scenario::Scenario,
-    vehicle: &crate::vehicle::Vehicle,
-    report: &crate::run::RunReport,
+    scenario: &sim::scenario::Scenario,
+    vehicle: &sim::vehicle::Vehicle,
+    report: &sim::run::RunReport,
     summary: &SummaryBuilder,
 ) -> Value {
-    use crate::run::RunStatus;
+    use sim::run::RunStatus;
     let (failure, events) = match &report.status {
         RunStatus::Completed => (Value::Null, json!([])),
         RunStatus::WheelLift {

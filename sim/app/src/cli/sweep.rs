@@ -1,7 +1,7 @@
 //! `tram sweep`: parses the arguments, shows one progress bar, prints what the sweep did; and
-//! `tram sweep merge`. The work is in `sim::sweep`.
+//! `tram sweep merge`. The work is in `tram::sweep`.
 use super::CliError;
-use crate::scenario::ScenarioRequest;
+use super::ScenarioFlags;
 use crate::sweep::{
     Case, CaseOutcome, GridAxis, Shard, SweepDefinition, SweepOptions, SweepPlan, SweepProgress,
     merge, run_sweep,
@@ -70,7 +70,7 @@ pub struct SweepRunArgs {
     pub histories: bool,
     /// The settings fixed for every case (as in `tram run`).
     #[command(flatten)]
-    pub scenario: ScenarioRequest,
+    pub scenario: ScenarioFlags,
     /// No progress bar and no closing line.
     #[arg(long)]
     pub quiet: bool,
@@ -127,7 +127,7 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
 
 /// The sweep the flags define.
 fn flag_definition(args: &SweepRunArgs) -> SweepDefinition {
-    SweepDefinition::grid(args.model.clone(), args.grid.clone(), args.scenario.clone())
+    SweepDefinition::grid(args.model.clone(), args.grid.clone(), args.scenario.request(Vec::new()))
 }
 
 fn run_and_report(

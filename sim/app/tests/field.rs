@@ -3,7 +3,7 @@
 //! symmetry between a left and a right curve, and the rail and axle sums of the summary.
 
 use sim::contact::kinematics::CREEPAGE_REGULARISATION_SPEED;
-use sim::output::{SummaryBuilder, SummarySetup, field_json};
+use tram::output::{SummaryBuilder, SummarySetup, field_json};
 use sim::run::{RunStatus, run};
 use sim::scenario::{Scenario, ScenarioRequest};
 use sim::vehicle::{Sample, WheelSample, layout};

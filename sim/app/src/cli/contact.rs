@@ -2,8 +2,8 @@
 //! head of transverse radius R_r under a normal load: the Hertz ellipse, Kalker's coefficients
 //! and the creep forces of the chosen law for one creepage (physics.md 3.2).
 use super::CliError;
-use crate::contact::{CreepModel, Creepage, Material, WheelRailModel, tread_forces, tread_patch};
-use crate::contact::{STEEL_POISSON_RATIO, STEEL_YOUNG_MODULUS, TREAD_FRICTION};
+use sim::contact::{CreepModel, Creepage, Material, WheelRailModel, tread_forces, tread_patch};
+use sim::contact::{STEEL_POISSON_RATIO, STEEL_YOUNG_MODULUS, TREAD_FRICTION};
 
 /// The tangential law, as named on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

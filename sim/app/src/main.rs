@@ -1,6 +1,6 @@
 //! `tram`: symbolic-to-code multibody dynamics of rail vehicles.
 use clap::{Parser, Subcommand};
-use sim::cli;
+use tram::cli;
 
 #[derive(Parser)]
 #[command(

@@ -17,7 +17,7 @@ fn stderr(o: &Output) -> String {
 
 fn model_file(name: &str) -> String {
     format!(
-        "{}/../model-spec/models/{name}.toml",
+        "{}/../../model-spec/models/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
     )
 }

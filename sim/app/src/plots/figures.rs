@@ -319,7 +319,7 @@ pub fn track_forces(folders: &[ResultFolder]) -> Option<Grid> {
     }
     let first = folders.first()?;
     let outer_right = first.summary["outer_rail"].as_str() != Some("left");
-    // Track-shifting = Y_outer - Y_inner (sim::output): the signs of the left and right wheels.
+    // Track-shifting = Y_outer - Y_inner (tram::output): the signs of the left and right wheels.
     let (left, right) = if outer_right {
         (-1.0, 1.0)
     } else {

@@ -8,7 +8,10 @@ pub mod models;
 pub mod plot;
 mod report;
 pub mod run;
+mod scenario_flags;
 pub mod sweep;
+
+pub use scenario_flags::{ScenarioFlags, parse_assignment};
 
 use std::fmt;
 

@@ -1,13 +1,14 @@
 //! `tram run`: the study's scenario for one or all bogies. Parses, runs each bogie into
 //! `DIR/<model>/` (wheels.csv, bodies.csv, summary.json) with a progress bar per bogie, draws
 //! the plots from the written folders, and ends with one comparison table of the bogies (or
-//! the summaries as JSON). The work is in `sim::scenario`, `sim::run`, `sim::output`,
-//! `sim::plots`.
+//! the summaries as JSON). The work is in `sim::scenario`, `sim::run`, `tram::output`,
+//! `tram::plots`.
 use super::CliError;
 use super::report::comparison_table;
 use crate::output::{ResultFiles, summary_json};
-use crate::run::RunStatus;
-use crate::scenario::{Scenario, ScenarioRequest};
+use sim::run::RunStatus;
+use super::ScenarioFlags;
+use sim::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -21,7 +22,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
     #[command(flatten)]
-    pub scenario: ScenarioRequest,
+    pub scenario: ScenarioFlags,
     /// No progress bars and no table (errors and events still go to stderr).
     #[arg(long)]
     pub quiet: bool,
@@ -31,10 +32,7 @@ pub struct RunArgs {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let request = ScenarioRequest {
-        models: args.model.clone(),
-        ..args.scenario.clone()
-    };
+    let request = args.scenario.request(args.model.clone());
     let scenario = Scenario::resolve(&request).map_err(CliError::input)?;
     let mut failures = Vec::new();
     let mut summaries = Vec::new();
@@ -46,7 +44,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         let mut files = ResultFiles::create(&dir, &scenario, &vehicle)
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", dir.display())))?;
         let bar = progress_bar(layout.model, scenario.duration, args.quiet);
-        let report = crate::run::run(&scenario, &vehicle, &mut files, &mut |t| {
+        let report = sim::run::run(&scenario, &vehicle, &mut files, &mut |t| {
             bar.set_position((t * 1e3).round() as u64)
         });
         bar.finish();

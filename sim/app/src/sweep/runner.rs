@@ -13,8 +13,8 @@ use super::cases::{Case, Shard, SweepPlan};
 use super::row::{CaseOutcome, row};
 use super::store::SummaryFile;
 use crate::output::{ResultFiles, SummaryBuilder, SummarySetup, summary_json};
-use crate::run::{RunStatus, Sink};
-use crate::vehicle::{Sample, Vehicle};
+use sim::run::{RunStatus, Sink};
+use sim::vehicle::{Sample, Vehicle};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -87,7 +87,7 @@ pub fn run_case(case: &Case, histories: Option<&Path>) -> CaseOutcome {
                 Ok(f) => f,
                 Err(e) => return failed(format!("failed: cannot write {}: {e}", dir.display())),
             };
-            let report = crate::run::run(scenario, &vehicle, &mut files, &mut |_| {});
+            let report = sim::run::run(scenario, &vehicle, &mut files, &mut |_| {});
             let summary = summary_json(scenario, &vehicle, &report, &files.summary);
             if let Err(e) = files.finish(&summary) {
                 return failed(format!("failed: cannot write {}: {e}", dir.display()));
@@ -117,10 +117,10 @@ pub fn run_case(case: &Case, histories: Option<&Path>) -> CaseOutcome {
     }
 }
 
-fn run_in_memory(case: &Case, vehicle: &Vehicle) -> (crate::run::RunReport, serde_json::Value) {
+fn run_in_memory(case: &Case, vehicle: &Vehicle) -> (sim::run::RunReport, serde_json::Value) {
     let scenario = &case.scenario;
     let mut sink = SummarySink(SummaryBuilder::new(SummarySetup::of(scenario, vehicle)));
-    let report = crate::run::run(scenario, vehicle, &mut sink, &mut |_| {});
+    let report = sim::run::run(scenario, vehicle, &mut sink, &mut |_| {});
     let summary = summary_json(scenario, vehicle, &report, &sink.0);
     (report, summary)
 }

@@ -7,7 +7,7 @@
 //! reduced equations: `independent`, `dependent`, `M_reduced`, `Q_reduced`, `lambda`, `qdd`.
 use super::CliError;
 use super::models::ModelArg;
-use crate::constraints::{ConstrainedSystem, Reducer, ReducerOptions, TimeInputs};
+use sim::constraints::{ConstrainedSystem, Reducer, ReducerOptions, TimeInputs};
 use codegen::{InterpretedModel, NumericModel};
 use model_api::ConstraintEval;
 use model_api::{Dynamics, Inputs, SensorKinematics};

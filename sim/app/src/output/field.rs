@@ -3,19 +3,11 @@
 //! are judged by (EN 14363 evaluates Y/Q and the sum of Y as 2 m sliding means, so that a
 //! spike shorter than a wheel's climb does not count).
 
+pub use sim::contact::flange::nadal_limit;
 use std::collections::VecDeque;
 
 /// Length of running over which Y/Q and the track-shifting force are averaged (m).
 pub const EVALUATION_LENGTH: f64 = 2.0;
-
-/// Nadal's limit of Y/Q (Nadal 1908): the flange of angle `flange_angle` (rad, from the
-/// horizontal) starts to climb the rail when the friction `friction` at its contact, acting
-/// up the flange, can no longer hold the wheel down:
-/// `Y/Q = (tan delta - mu) / (1 + mu tan delta)`.
-pub fn nadal_limit(flange_angle: f64, friction: f64) -> f64 {
-    let t = flange_angle.tan();
-    (t - friction) / (1.0 + friction * t)
-}
 
 /// Prud'homme's limit of the track-shifting force of an axle (N), `0.85 (10 kN + P / 3)` with
 /// P the static axle load (N): the lateral force a ballasted track resists without a lasting

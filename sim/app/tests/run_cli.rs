@@ -149,7 +149,7 @@ fn run_writes_complete_deterministic_results() {
         assert_eq!(s["wheels"]["fl"]["enters_transition_t"], 1.0);
         let rear = s["wheels"]["rr"]["enters_curve_t"].as_f64().unwrap();
         assert!((rear - 15.7 / 7.0).abs() < 1e-9, "{rear}");
-        // Nadal for the run's flange: 1.789 (by hand in sim::output::field).
+        // Nadal for the run's flange: 1.789 (by hand in tram::output::field).
         assert!((s["nadal"]["limit"].as_f64().unwrap() - 1.78922).abs() < 2e-5);
         let axle_load = s["axles"]["front"]["static_load"].as_f64().unwrap();
         assert!((axle_load - 2.0 * expected).abs() < 100.0, "{axle_load}");
