@@ -48,17 +48,16 @@ use std::cell::RefCell;
 use std::fmt;
 
 /// The normal-creep loop stops when no tread normal force changes by more than this (N): a
-/// 4e8th of the 40 to 45 kN static loads, below the 0.01 N the result files print. Against
-/// 1e-6 N, 20 % fewer loop iterations (BA 4.35 -> 3.47 per evaluation) with the wheel forces'
-/// error against the rtol 1e-9 references unchanged to two digits (docs/performance.md).
+/// 4e8th of the 40 to 45 kN static loads, below the 0.01 N the result files print. Fewer loop
+/// iterations than at 1e-6 N for the same wheel forces (docs/performance.md, "The vehicle's
+/// tolerances").
 pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-4;
 
 /// The assembly's position tolerance (m) for an integration at absolute tolerance `atol`: a
 /// hundredth of it, so that the constraint residual stays far below the error the integrator
 /// allows, and never below 1e-12 m (rounding on coordinates of tens of metres). The study's
-/// atol of 1e-8 m gives 1e-10 m: against 1e-12 m, a third as many Newton corrections and BA
-/// 4.7 % fewer instructions per right-hand side, the wheel forces' RMS errors against the
-/// rtol 1e-9 references unchanged (docs/performance.md, 21 December).
+/// atol of 1e-8 m gives 1e-10 m: fewer Newton corrections than at 1e-12 m for the same wheel
+/// forces (docs/performance.md, "The vehicle's tolerances").
 pub fn assembly_tolerance(atol: f64) -> f64 {
     (0.01 * atol).max(1e-12)
 }

@@ -8,12 +8,9 @@ use super::{Vehicle, VehicleError, VehicleWorkspace};
 use crate::integrate::OdeSystem;
 
 /// The time over which a rate's absolute error is worth the coordinates' (s): a tenth of a
-/// second, the scale of the bogies' lateral motions (modes of 1 to 10 Hz). Measured on the
-/// study's runs at rtol 1e-6, atol 1e-8 against runs at rtol 1e-9, the largest wheel-force error
-/// over the peak force and the right-hand sides: with the rates' tolerance equal to the
-/// coordinates' (1 s) BW 1.0e-4 and 4750, BI 1.4e-4 and 4020, BA 1.4e-4 and 6444; with 0.1 s
-/// 2.1e-4 and 3764, 0.7e-4 and 3256, 3.1e-4 and 4698 (19 to 27 % fewer); with 0.01 s errors
-/// of up to 1.7e-3.
+/// second, the scale of the bogies' lateral motions (modes of 1 to 10 Hz). Against 1 s (the
+/// coordinates' weight) it saves right-hand sides at a similar force error; 0.01 s costs
+/// accuracy (docs/performance.md, "The vehicle's tolerances").
 pub const RATE_TOLERANCE_TIME: f64 = 0.1;
 
 pub struct VehicleOde<'a> {
