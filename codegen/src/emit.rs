@@ -80,36 +80,71 @@ pub fn generate(model: &Model, source: &str) -> GeneratedSource {
     }
 }
 
-/// The bodies of the generated functions, in the order of [`Kernels`], with their counts.
+/// The bodies of the generated functions by name (a kernel the model has none of, such as
+/// `constraints` without loop closures, is absent).
 struct Kernels {
-    mass: TokenStream,
-    bias: TokenStream,
-    mass_and_bias: TokenStream,
-    forces: TokenStream,
-    sensors: TokenStream,
-    sensors_to_velocity: TokenStream,
-    sensor_rates: TokenStream,
-    /// `constraint_count`, `constraints` and `constraints_to_velocity`, for models with loop
-    /// closures.
-    constraints: TokenStream,
-    forward_dynamics: TokenStream,
+    bodies: Vec<(&'static str, TokenStream)>,
+    constraint_count: usize,
 }
 
+impl Kernels {
+    fn body(&self, name: &str) -> TokenStream {
+        self.bodies
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, b)| b.clone())
+            .unwrap_or_default()
+    }
+}
+
+/// One generated function: the graph nodes it writes, where each goes, and what runs first
+/// (the buffers' views and zero fills).
+struct Kernel {
+    name: &'static str,
+    outputs: Vec<Sym>,
+    targets: Vec<Vec<TokenStream>>,
+    prelude: TokenStream,
+}
+
+/// The generated functions' bodies, with their operation counts in the table's order.
 fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
-    let nq = eq.nq;
     let mut stats = Vec::new();
-    let mut function =
-        |name: &str, outputs: Vec<Sym>, targets: Vec<Vec<TokenStream>>, prelude: TokenStream| {
-            let (body, st) = function_body(&eq.graph, name, &outputs, &targets);
+    let mut bodies: Vec<(&'static str, TokenStream)> = kernel_table(eq)
+        .into_iter()
+        .map(|k| {
+            let (body, st) = function_body(&eq.graph, k.name, &k.outputs, &k.targets);
             stats.push(st);
-            quote! { #prelude #body }
-        };
+            let prelude = k.prelude;
+            (k.name, quote! { #prelude #body })
+        })
+        .collect();
+    if eq.forward_dynamics.is_none() {
+        // The dense route on arrays of the model's size, without allocating.
+        bodies.push((
+            "forward_dynamics",
+            quote! {
+                let (mut m, mut bias) = ([0.0; NQ * NQ], [0.0; NQ]);
+                model_api::dense_forward_dynamics_in(self, x, &mut m, &mut bias, qdd);
+            },
+        ));
+        let dense = dense_forward_stats(&stats, eq.nq);
+        stats.push(dense);
+    }
+    let kernels = Kernels {
+        bodies,
+        constraint_count: eq.constraints.phi.len(),
+    };
+    (kernels, stats)
+}
+
+/// Every function generated from the graph, in the order of their counts.
+fn kernel_table(eq: &Equations) -> Vec<Kernel> {
+    let nq = eq.nq;
     // A buffer is zero-filled first only if some entry is structurally zero (zeros are never
     // stored one by one); when every entry is written the fill would be wasted.
-    let writes_all = |outputs: &[Sym]| outputs.iter().all(|o| eq.graph.constant(*o) != Some(0.0));
     let fill = |name: &str, outputs: &[Sym]| {
         let id = format_ident!("{}", name);
-        if writes_all(outputs) {
+        if outputs.iter().all(|o| eq.graph.constant(*o) != Some(0.0)) {
             quote! {}
         } else {
             quote! { #id.fill(0.0); }
@@ -122,43 +157,12 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
     );
     let m_pre = quote! { let m = &mut m[..NQ * NQ]; #m_fill };
     let b_pre = quote! { let bias = &mut bias[..NQ]; #b_fill };
-    let f_pre = quote! { let q_forces = &mut q_forces[..NQ]; #f_fill };
-    let s_pre = quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); s.acceleration_bias = [0.0; 6]; } };
-
-    let mass = function(
-        "mass_matrix",
-        eq.mass_lower.clone(),
-        mass_targets(nq),
-        m_pre.clone(),
-    );
-    let bias = function(
-        "bias",
-        eq.bias.clone(),
-        vector_targets("bias", nq),
-        b_pre.clone(),
-    );
-    let both_outputs = eq.mass_lower.iter().chain(&eq.bias).copied().collect();
-    let both_targets = mass_targets(nq)
-        .into_iter()
-        .chain(vector_targets("bias", nq))
-        .collect();
-    let mass_and_bias = function(
-        "mass_matrix_and_bias",
-        both_outputs,
-        both_targets,
-        quote! { #m_pre #b_pre },
-    );
-    let forces = function(
-        "forces",
-        eq.forces.clone(),
-        vector_targets("q_forces", nq),
-        f_pre,
-    );
-    let sensor_len = SENSOR_HEADER + 6 * nq;
-    let sensor_targets = (0..eq.sensors.len())
-        .flat_map(|s| (0..sensor_len).map(move |r| vec![sensor_target(s, r)]))
-        .collect();
-    let sensors = function("sensors", eq.sensor_outputs(), sensor_targets, s_pre);
+    let kernel = |name, outputs, targets, prelude| Kernel {
+        name,
+        outputs,
+        targets,
+        prelude,
+    };
     // The sensors' rows that `keep` selects, as a function's outputs and targets.
     let sensor_rows = |keep: &dyn Fn(usize) -> bool| -> (Vec<Sym>, Vec<Vec<TokenStream>>) {
         let rows = eq.sensors.iter().enumerate().flat_map(|(s, rows)| {
@@ -169,82 +173,79 @@ fn kernels(eq: &Equations) -> (Kernels, Vec<Stats>) {
         });
         rows.unzip()
     };
+    let (s_outputs, s_targets) = sensor_rows(&|_| true);
     // The velocity level: every sensor row but the acceleration bias.
     let (v_outputs, v_targets) = sensor_rows(&|r| !ACCELERATION_ROWS.contains(&r));
-    let sv_pre = quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); } };
-    let sensors_to_velocity = function("sensors_to_velocity", v_outputs, v_targets, sv_pre);
     // The rates' rows only, for sensors whose pose and Jacobian are those of x already.
     let (r_outputs, r_targets) = sensor_rows(&|r| RATE_ROWS.contains(&r));
-    let sr_pre = quote! { for s in sensors.iter_mut() { s.acceleration_bias = [0.0; 6]; } };
-    let sensor_rates = function("sensor_rates", r_outputs, r_targets, sr_pre);
+    let mut table = vec![
+        kernel("mass_matrix", eq.mass_lower.clone(), mass_targets(nq), m_pre.clone()),
+        kernel("bias", eq.bias.clone(), vector_targets("bias", nq), b_pre.clone()),
+        kernel(
+            "mass_matrix_and_bias",
+            eq.mass_lower.iter().chain(&eq.bias).copied().collect(),
+            mass_targets(nq).into_iter().chain(vector_targets("bias", nq)).collect(),
+            quote! { #m_pre #b_pre },
+        ),
+        kernel(
+            "forces",
+            eq.forces.clone(),
+            vector_targets("q_forces", nq),
+            quote! { let q_forces = &mut q_forces[..NQ]; #f_fill },
+        ),
+        kernel(
+            "sensors",
+            s_outputs,
+            s_targets,
+            quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); s.acceleration_bias = [0.0; 6]; } },
+        ),
+        kernel(
+            "sensors_to_velocity",
+            v_outputs,
+            v_targets,
+            quote! { for s in sensors.iter_mut() { s.jacobian.fill(0.0); } },
+        ),
+        kernel(
+            "sensor_rates",
+            r_outputs,
+            r_targets,
+            quote! { for s in sensors.iter_mut() { s.acceleration_bias = [0.0; 6]; } },
+        ),
+    ];
     let m = eq.constraints.phi.len();
-    let constraints = if m == 0 {
-        quote! {}
-    } else {
-        let c_pre = quote! { out.phi.fill(0.0); out.phi_q.fill(0.0); out.phi_t.fill(0.0); out.gamma.fill(0.0); };
-        let body = function(
-            "constraints",
-            eq.constraint_outputs(),
-            constraint_targets(m, nq),
-            c_pre,
-        );
-        // The velocity level: Phi, Phi_q and Phi_t, the first rows of the layout.
+    if m > 0 {
+        // Phi, Phi_q, Phi_t, then gamma: the velocity level is the first rows of the layout.
+        let (outputs, targets) = (eq.constraint_outputs(), constraint_targets(m, nq));
         let velocity_rows = m + m * nq + m;
-        let v_pre = quote! { out.phi.fill(0.0); out.phi_q.fill(0.0); out.phi_t.fill(0.0); };
-        let mut v_targets = constraint_targets(m, nq);
-        v_targets.truncate(velocity_rows);
-        let mut v_outputs = eq.constraint_outputs();
-        v_outputs.truncate(velocity_rows);
-        let to_velocity = function("constraints_to_velocity", v_outputs, v_targets, v_pre);
-        // gamma alone, the last m rows of the layout.
-        let mut g_targets = constraint_targets(m, nq);
-        let g_targets = g_targets.split_off(velocity_rows);
-        let g_outputs = eq.constraints.gamma.clone();
-        let g_pre = quote! { out.gamma.fill(0.0); };
-        let gamma = function("constraint_gamma", g_outputs, g_targets, g_pre);
-        let m = index(m);
-        quote! {
-            fn constraint_count(&self) -> usize { #m }
-            fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) { #body }
-            fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) { #to_velocity }
-            fn constraint_gamma(&self, x: &Inputs, out: &mut ConstraintEval) { #gamma }
-        }
-    };
-    let forward_dynamics = match &eq.forward_dynamics {
-        Some(qdd) => {
-            let pre = fill("qdd", qdd);
-            let pre = quote! { let qdd = &mut qdd[..NQ]; #pre };
-            function(
-                "forward_dynamics",
-                qdd.clone(),
-                vector_targets("qdd", nq),
-                pre,
-            )
-        }
-        // The dense route on arrays of the model's size, without allocating.
-        None => quote! {
-            let (mut m, mut bias) = ([0.0; NQ * NQ], [0.0; NQ]);
-            model_api::dense_forward_dynamics_in(self, x, &mut m, &mut bias, qdd);
-        },
-    };
-    if eq.forward_dynamics.is_none() {
-        let dense = dense_forward_stats(&stats, nq);
-        stats.push(dense);
+        table.push(kernel(
+            "constraints",
+            outputs.clone(),
+            targets.clone(),
+            quote! { out.phi.fill(0.0); out.phi_q.fill(0.0); out.phi_t.fill(0.0); out.gamma.fill(0.0); },
+        ));
+        table.push(kernel(
+            "constraints_to_velocity",
+            outputs[..velocity_rows].to_vec(),
+            targets[..velocity_rows].to_vec(),
+            quote! { out.phi.fill(0.0); out.phi_q.fill(0.0); out.phi_t.fill(0.0); },
+        ));
+        table.push(kernel(
+            "constraint_gamma",
+            eq.constraints.gamma.clone(),
+            targets[velocity_rows..].to_vec(),
+            quote! { out.gamma.fill(0.0); },
+        ));
     }
-    (
-        Kernels {
-            mass,
-            bias,
-            mass_and_bias,
-            forces,
-            sensors,
-            sensors_to_velocity,
-            sensor_rates,
-            constraints,
-            forward_dynamics,
-        },
-        stats,
-    )
+    if let Some(qdd) = &eq.forward_dynamics {
+        let qdd_fill = fill("qdd", qdd);
+        table.push(kernel(
+            "forward_dynamics",
+            qdd.clone(),
+            vector_targets("qdd", nq),
+            quote! { let qdd = &mut qdd[..NQ]; #qdd_fill },
+        ));
+    }
+    table
 }
 
 /// The operations of the dense `forward_dynamics`: M with bias, the forces, forces - bias and
@@ -294,17 +295,29 @@ fn module_items(info: &model_api::ModelInfo, ty: &Ident, source: &str, k: &Kerne
         .unzip();
     let bodies = index(info.bodies);
     let doc = format!("Equations of motion of the `{name}` model, generated from `{source}`.");
-    let Kernels {
-        mass,
-        bias,
-        mass_and_bias,
-        forces,
-        sensors: sensors_body,
-        sensors_to_velocity,
-        sensor_rates,
-        constraints,
-        forward_dynamics,
-    } = k;
+    let [mass, bias, mass_and_bias, forces, forward_dynamics] = [
+        "mass_matrix",
+        "bias",
+        "mass_matrix_and_bias",
+        "forces",
+        "forward_dynamics",
+    ]
+    .map(|name| k.body(name));
+    let [sensors_body, sensors_to_velocity, sensor_rates] =
+        ["sensors", "sensors_to_velocity", "sensor_rates"].map(|name| k.body(name));
+    let constraints = if k.constraint_count > 0 {
+        let m = index(k.constraint_count);
+        let [body, to_velocity, gamma] =
+            ["constraints", "constraints_to_velocity", "constraint_gamma"].map(|name| k.body(name));
+        quote! {
+            fn constraint_count(&self) -> usize { #m }
+            fn constraints(&self, x: &Inputs, out: &mut ConstraintEval) { #body }
+            fn constraints_to_velocity(&self, x: &Inputs, out: &mut ConstraintEval) { #to_velocity }
+            fn constraint_gamma(&self, x: &Inputs, out: &mut ConstraintEval) { #gamma }
+        }
+    } else {
+        quote! {}
+    };
     quote! {
         #[allow(unused_imports)]
         use model_api::{ConstraintEval, Dynamics, GeneratedModel, Inputs, ModelInfo, SensorKinematics};

@@ -8,6 +8,7 @@
 pub mod diagnostic;
 pub mod expr;
 pub mod include;
+pub mod literal;
 pub mod model;
 pub mod raw;
 pub mod test_models;

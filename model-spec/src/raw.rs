@@ -6,6 +6,7 @@
 //! the force and constraint kinds are flat structs whose fields are checked per `type`.
 
 use serde::Deserialize;
+use crate::literal::{self, FromLiteral, Literal};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_spanned::Spanned;
 use std::fmt;
@@ -221,41 +222,32 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Entries<T> {
     }
 }
 
-struct ScalarVisitor;
-
-impl<'de> Visitor<'de> for ScalarVisitor {
-    type Value = Scalar;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a number or an expression string")
-    }
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Scalar, E> {
-        Ok(Scalar::Num(v as f64))
-    }
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Scalar, E> {
-        Ok(Scalar::Num(v as f64))
-    }
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Scalar, E> {
-        Ok(Scalar::Num(v))
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Scalar, E> {
-        Ok(Scalar::Text(v.to_string()))
+impl FromLiteral for Scalar {
+    const EXPECTING: &'static str = "a number or an expression string";
+    fn from_literal<E: de::Error>(l: Literal) -> Result<Scalar, E> {
+        Ok(match l {
+            Literal::Text(t) => Scalar::Text(t),
+            number => Scalar::Num(number.number().unwrap_or(f64::NAN)),
+        })
     }
 }
 
 impl<'de> Deserialize<'de> for Scalar {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Scalar, D::Error> {
-        d.deserialize_any(ScalarVisitor)
+        literal::deserialize(d)
     }
 }
 
-struct ParamVisitor;
-
-impl<'de> Visitor<'de> for ParamVisitor {
-    type Value = Param;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a number, an expression string or a table { value = ..., runtime = true }")
+/// A parameter: a bare scalar, or a table `{ value = ..., runtime = true }`. A bare scalar
+/// gets an empty span that `Param` callers replace by the span of the whole value (see
+/// [`with_outer_span`]): it arrives through `Spanned<Param>`, whose span is kept.
+impl FromLiteral for Param {
+    const EXPECTING: &'static str =
+        "a number, an expression string or a table { value = ..., runtime = true }";
+    fn from_literal<E: de::Error>(l: Literal) -> Result<Param, E> {
+        Ok(bare(Scalar::from_literal(l)?))
     }
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Param, A::Error> {
+    fn from_map<'de, A: MapAccess<'de>>(mut map: A) -> Result<Param, A::Error> {
         let mut value = None;
         let mut runtime = None;
         while let Some(key) = map.next_key::<String>()? {
@@ -274,34 +266,7 @@ impl<'de> Visitor<'de> for ParamVisitor {
 
 impl<'de> Deserialize<'de> for Param {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Param, D::Error> {
-        // A bare scalar arrives through `Spanned<Scalar>` so that its span is kept.
-        d.deserialize_any(ParamOrScalar)
-    }
-}
-
-/// Accepts either form; a bare scalar gets an empty span that `Param` callers replace by
-/// the span of the whole value (see [`with_outer_span`]).
-struct ParamOrScalar;
-
-impl<'de> Visitor<'de> for ParamOrScalar {
-    type Value = Param;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        ParamVisitor.expecting(f)
-    }
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Param, E> {
-        Ok(bare(Scalar::Num(v as f64)))
-    }
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Param, E> {
-        Ok(bare(Scalar::Num(v as f64)))
-    }
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Param, E> {
-        Ok(bare(Scalar::Num(v)))
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Param, E> {
-        Ok(bare(Scalar::Text(v.to_string())))
-    }
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Param, A::Error> {
-        ParamVisitor.visit_map(map)
+        literal::deserialize(d)
     }
 }
 
@@ -321,17 +286,16 @@ pub fn with_outer_span(p: &S<Param>) -> Param {
     inner
 }
 
-struct AxisVisitor;
-
-impl<'de> Visitor<'de> for AxisVisitor {
-    type Value = Axis;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("an axis: \"x\", \"y\", \"z\" (optionally with a leading -) or [ax, ay, az]")
+impl FromLiteral for Axis {
+    const EXPECTING: &'static str =
+        "an axis: \"x\", \"y\", \"z\" (optionally with a leading -) or [ax, ay, az]";
+    fn from_literal<E: de::Error>(l: Literal) -> Result<Axis, E> {
+        match l {
+            Literal::Text(t) => Ok(Axis::Named(t)),
+            number => Err(de::Error::invalid_type(number.unexpected(), &Self::EXPECTING)),
+        }
     }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Axis, E> {
-        Ok(Axis::Named(v.to_string()))
-    }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Axis, A::Error> {
+    fn from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<Axis, A::Error> {
         let mut v = Vec::new();
         while let Some(x) = seq.next_element::<f64>()? {
             v.push(x);
@@ -342,33 +306,16 @@ impl<'de> Visitor<'de> for AxisVisitor {
 
 impl<'de> Deserialize<'de> for Axis {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Axis, D::Error> {
-        d.deserialize_any(AxisVisitor)
+        literal::deserialize(d)
     }
 }
 
-struct ScalarOrVecVisitor;
-
-impl<'de> Visitor<'de> for ScalarOrVecVisitor {
-    type Value = ScalarOrVec;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a number, an expression string or an array of three of them")
+impl FromLiteral for ScalarOrVec {
+    const EXPECTING: &'static str = "a number, an expression string or an array of three of them";
+    fn from_literal<E: de::Error>(l: Literal) -> Result<ScalarOrVec, E> {
+        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::from_literal(l)?)))
     }
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScalarOrVec, E> {
-        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v as f64))))
-    }
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScalarOrVec, E> {
-        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v as f64))))
-    }
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScalarOrVec, E> {
-        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::Num(v))))
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<ScalarOrVec, E> {
-        Ok(ScalarOrVec::One(Spanned::new(
-            0..0,
-            Scalar::Text(v.to_string()),
-        )))
-    }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<ScalarOrVec, A::Error> {
+    fn from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<ScalarOrVec, A::Error> {
         let mut v: Vec<S<Scalar>> = Vec::new();
         while let Some(x) = seq.next_element::<S<Scalar>>()? {
             v.push(x);
@@ -383,6 +330,6 @@ impl<'de> Visitor<'de> for ScalarOrVecVisitor {
 
 impl<'de> Deserialize<'de> for ScalarOrVec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ScalarOrVec, D::Error> {
-        d.deserialize_any(ScalarOrVecVisitor)
+        literal::deserialize(d)
     }
 }

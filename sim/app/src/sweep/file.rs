@@ -10,10 +10,10 @@ use super::sample::{SampleMethod, sample};
 use sim::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
 use model_spec::diagnostic::{Diagnostic, Diagnostics, hint, position};
 use serde::Deserialize;
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use model_spec::literal::{self, FromLiteral, Literal};
+use serde::de::{self, Deserializer, SeqAccess};
 use serde_spanned::Spanned;
 use std::collections::BTreeMap;
-use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -102,26 +102,26 @@ struct RawSample {
 /// `models = "bw,bi"` or `models = ["bw", "bi"]`.
 struct Models(Vec<String>);
 
+impl FromLiteral for Models {
+    const EXPECTING: &'static str = "model names: \"bw,bi\" or [\"bw\", \"bi\"] (or \"all\")";
+    fn from_literal<E: de::Error>(l: Literal) -> Result<Models, E> {
+        match l {
+            Literal::Text(v) => Ok(Models(v.split(',').map(|m| m.trim().to_string()).collect())),
+            number => Err(de::Error::invalid_type(number.unexpected(), &Self::EXPECTING)),
+        }
+    }
+    fn from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<Models, A::Error> {
+        let mut models = Vec::new();
+        while let Some(m) = seq.next_element::<String>()? {
+            models.push(m);
+        }
+        Ok(Models(models))
+    }
+}
+
 impl<'de> Deserialize<'de> for Models {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Models, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Models;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("model names: \"bw,bi\" or [\"bw\", \"bi\"] (or \"all\")")
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Models, E> {
-                Ok(Models(v.split(',').map(|m| m.trim().to_string()).collect()))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Models, A::Error> {
-                let mut models = Vec::new();
-                while let Some(m) = seq.next_element::<String>()? {
-                    models.push(m);
-                }
-                Ok(Models(models))
-            }
-        }
-        d.deserialize_any(V)
+        literal::deserialize(d)
     }
 }
 
@@ -132,40 +132,29 @@ struct Scalar {
     number: Option<f64>,
 }
 
+impl FromLiteral for Scalar {
+    const EXPECTING: &'static str = "a number or a word";
+    fn from_literal<E: de::Error>(l: Literal) -> Result<Scalar, E> {
+        Ok(match l {
+            Literal::Integer(i) => Scalar {
+                text: i.to_string(),
+                number: Some(i as f64),
+            },
+            Literal::Float(x) => Scalar {
+                text: x.to_string(),
+                number: Some(x),
+            },
+            Literal::Text(t) => Scalar {
+                text: t.trim().to_string(),
+                number: t.trim().parse().ok(),
+            },
+        })
+    }
+}
+
 impl<'de> Deserialize<'de> for Scalar {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Scalar, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = Scalar;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number or a word")
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Scalar, E> {
-                Ok(Scalar {
-                    text: v.to_string(),
-                    number: Some(v as f64),
-                })
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Scalar, E> {
-                Ok(Scalar {
-                    text: v.to_string(),
-                    number: Some(v as f64),
-                })
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Scalar, E> {
-                Ok(Scalar {
-                    text: v.to_string(),
-                    number: Some(v),
-                })
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Scalar, E> {
-                Ok(Scalar {
-                    text: v.trim().to_string(),
-                    number: v.trim().parse().ok(),
-                })
-            }
-        }
-        d.deserialize_any(V)
+        literal::deserialize(d)
     }
 }
 
