@@ -179,28 +179,26 @@ pub struct ScenarioRequest {
 }
 
 impl Scenario {
-    /// Checks and resolves a request; every problem is reported in one message.
-    pub fn resolve(request: &ScenarioRequest) -> Result<Scenario, String> {
+    /// Checks and resolves a request; every problem is reported, each naming its setting.
+    pub fn resolve(request: &ScenarioRequest) -> Result<Scenario, Problems> {
         let mut s = Scenario::default();
-        let mut problems = Vec::new();
-        s.models = resolve_models(&request.models, &mut problems);
+        let mut p = Problems::default();
+        s.models = resolve_models(&request.models, &mut p);
         if let Some(d) = request.duration {
-            check(d.is_finite() && d > 0.0, &mut problems, || {
-                format!("--duration must be positive, got {d} s")
+            p.check(d.is_finite() && d > 0.0, "duration", || {
+                format!("must be positive, got {d} s")
             });
             s.duration = d;
         }
         if let Some(v) = request.speed {
-            check(v.is_finite() && v > 0.0, &mut problems, || {
-                format!("--speed must be positive, got {v} m/s")
+            p.check(v.is_finite() && v > 0.0, "speed", || {
+                format!("must be positive, got {v} m/s")
             });
             s.speed = v;
         }
         if let Some(r) = request.radius {
-            check(r >= MIN_CURVE_RADIUS && !r.is_nan(), &mut problems, || {
-                format!(
-                    "--radius must be at least {MIN_CURVE_RADIUS} m (or inf for straight track), got {r} m"
-                )
+            p.check(r >= MIN_CURVE_RADIUS && !r.is_nan(), "radius", || {
+                format!("must be at least {MIN_CURVE_RADIUS} m (or inf for straight track), got {r} m")
             });
             s.radius = r;
         }
@@ -208,62 +206,62 @@ impl Scenario {
             match c.as_str() {
                 "left" => s.curve = Side::Left,
                 "right" => s.curve = Side::Right,
-                other => problems.push(format!("--curve must be left or right, got `{other}`")),
+                other => p.setting("curve", format!("must be left or right, got `{other}`")),
             }
         }
         if let Some(h) = request.output_step {
-            check(h.is_finite() && h > 0.0, &mut problems, || {
-                format!("--output-step must be positive, got {h} s")
+            p.check(h.is_finite() && h > 0.0, "output_step", || {
+                format!("must be positive, got {h} s")
             });
             s.output_step = h;
         }
-        check(s.output_step <= s.duration, &mut problems, || {
+        p.check(s.output_step <= s.duration, "output_step", || {
             format!(
-                "--output-step ({} s) is longer than the run ({} s)",
+                "({} s) is longer than the run ({} s)",
                 s.output_step, s.duration
             )
         });
         match request.integrator.as_deref() {
             None | Some("implicit") => {}
             Some("explicit") => s.integrator.method = Method::Explicit,
-            Some(other) => problems.push(format!(
-                "--integrator must be implicit or explicit, got `{other}`"
-            )),
+            Some(other) => p.setting(
+                "integrator",
+                format!("must be implicit or explicit, got `{other}`"),
+            ),
         }
         match request.outputs.as_deref() {
             None | Some("interpolated") => {}
             Some("evaluated") => s.integrator.outputs = OutputMode::Evaluated,
-            Some(other) => problems.push(format!(
-                "--outputs must be interpolated or evaluated, got `{other}`"
-            )),
+            Some(other) => p.setting(
+                "outputs",
+                format!("must be interpolated or evaluated, got `{other}`"),
+            ),
         }
         if let Some(r) = request.rtol {
-            check(r.is_finite() && r > 0.0 && r < 1.0, &mut problems, || {
-                format!("--rtol must lie in (0, 1), got {r}")
+            p.check(r.is_finite() && r > 0.0 && r < 1.0, "rtol", || {
+                format!("must lie in (0, 1), got {r}")
             });
             s.integrator.rtol = r;
         }
         if let Some(a) = request.atol {
-            check(a.is_finite() && a > 0.0, &mut problems, || {
-                format!("--atol must be positive, got {a}")
+            p.check(a.is_finite() && a > 0.0, "atol", || {
+                format!("must be positive, got {a}")
             });
             s.integrator.atol = a;
         }
         for (name, value) in &request.set {
-            s.set(name, *value, &mut problems);
+            s.set(name, *value, &mut p);
         }
-        if problems.is_empty() {
-            Ok(s)
-        } else {
-            Err(problems.join("\n"))
-        }
+        if p.0.is_empty() { Ok(s) } else { Err(p) }
     }
 
-    fn set(&mut self, name: &str, value: f64, problems: &mut Vec<String>) {
+    fn set(&mut self, name: &str, value: f64, p: &mut Problems) {
+        let problem = |message: String| Problem {
+            subject: Subject::Parameter(name.to_string()),
+            message,
+        };
         if !value.is_finite() {
-            problems.push(format!(
-                "--set {name}: the value must be finite, got {value}"
-            ));
+            p.0.push(problem(format!("the value must be finite, got {value}")));
             return;
         }
         let scenario_value = match name {
@@ -274,9 +272,9 @@ impl Scenario {
             _ => None,
         };
         if let Some(slot) = scenario_value {
-            check(value >= 0.0, problems, || {
-                format!("--set {name}: must not be negative, got {value}")
-            });
+            if value < 0.0 {
+                p.0.push(problem(format!("must not be negative, got {value}")));
+            }
             *slot = value;
             return;
         }
@@ -286,21 +284,21 @@ impl Scenario {
         });
         if !known {
             let names: Vec<&str> = SCENARIO_PARAMETERS.iter().map(|p| p.0).collect();
-            problems.push(format!(
-                "--set {name}: not a runtime parameter of {} nor a scenario parameter ({}); `tram models --parameters` lists them",
+            p.0.push(problem(format!(
+                "not a runtime parameter of {} nor a scenario parameter ({}); `tram models --parameters` lists them",
                 self.models.iter().map(|l| l.model).collect::<Vec<_>>().join(", "),
                 names.join(", ")
-            ));
+            )));
             return;
         }
         let positive = name.contains("mass") || name.contains("radius");
         let non_negative = name.starts_with("k_") || name.starts_with("c_");
-        check(!positive || value > 0.0, problems, || {
-            format!("--set {name}: must be positive, got {value}")
-        });
-        check(!non_negative || value >= 0.0, problems, || {
-            format!("--set {name}: must not be negative, got {value}")
-        });
+        if positive && value <= 0.0 {
+            p.0.push(problem(format!("must be positive, got {value}")));
+        }
+        if non_negative && value < 0.0 {
+            p.0.push(problem(format!("must not be negative, got {value}")));
+        }
         self.model_parameters.push((name.to_string(), value));
     }
 
@@ -367,13 +365,76 @@ impl Scenario {
     }
 }
 
-fn check(ok: bool, problems: &mut Vec<String>, message: impl FnOnce() -> String) {
-    if !ok {
-        problems.push(message());
+/// What a problem is about.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Subject {
+    /// A setting of its own (`duration`, `output_step`: a flag, a key of a sweep file).
+    Setting(&'static str),
+    /// A runtime parameter of a model or of the scenario, by name (`--set NAME=VALUE`).
+    Parameter(String),
+    /// A model name.
+    Model(String),
+}
+
+/// One thing wrong with a request: its subject and what is wrong, so that the command line and
+/// a sweep file each say it in their own words.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub subject: Subject,
+    pub message: String,
+}
+
+impl Problem {
+    /// As the command line says it: `--output-step must be positive, got 0 s`,
+    /// `--set k_sec_lat: must not be negative, got -1`.
+    pub fn as_flag(&self) -> String {
+        let m = &self.message;
+        match &self.subject {
+            Subject::Setting(key) => format!("--{} {m}", key.replace('_', "-")),
+            Subject::Parameter(name) => format!("--set {name}: {m}"),
+            Subject::Model(name) => format!("--model {name}: {m}"),
+        }
+    }
+    /// As a file of settings says it, by its keys: `output_step must be positive, got 0 s`,
+    /// `k_sec_lat: must not be negative, got -1`.
+    pub fn as_key(&self) -> String {
+        let m = &self.message;
+        match &self.subject {
+            Subject::Setting(key) => format!("{key} {m}"),
+            Subject::Parameter(name) => format!("{name}: {m}"),
+            Subject::Model(name) => format!("model {name}: {m}"),
+        }
     }
 }
 
-fn resolve_models(names: &[String], problems: &mut Vec<String>) -> Vec<&'static VehicleLayout> {
+/// Every problem of a request. Displayed in the command line's words, one a line.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Problems(pub Vec<Problem>);
+
+impl Problems {
+    fn setting(&mut self, key: &'static str, message: String) {
+        self.0.push(Problem {
+            subject: Subject::Setting(key),
+            message,
+        });
+    }
+    fn check(&mut self, ok: bool, key: &'static str, message: impl FnOnce() -> String) {
+        if !ok {
+            self.setting(key, message());
+        }
+    }
+}
+
+impl std::fmt::Display for Problems {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let lines: Vec<String> = self.0.iter().map(Problem::as_flag).collect();
+        f.write_str(&lines.join("\n"))
+    }
+}
+
+impl std::error::Error for Problems {}
+
+fn resolve_models(names: &[String], p: &mut Problems) -> Vec<&'static VehicleLayout> {
     if names.is_empty() || names.iter().any(|n| n == "all") {
         return layout::ALL.iter().collect();
     }
@@ -382,14 +443,17 @@ fn resolve_models(names: &[String], problems: &mut Vec<String>) -> Vec<&'static 
         match layout::layout(name) {
             Some(l) if !out.contains(&l) => out.push(l),
             Some(_) => {}
-            None => problems.push(format!(
-                "--model {name}: not a bogie model; the bogies are {}, or all",
-                layout::ALL
-                    .iter()
-                    .map(|l| l.model)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )),
+            None => p.0.push(Problem {
+                subject: Subject::Model(name.clone()),
+                message: format!(
+                    "not a bogie model; the bogies are {}, or all",
+                    layout::ALL
+                        .iter()
+                        .map(|l| l.model)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            }),
         }
     }
     out
@@ -412,7 +476,8 @@ mod tests {
             models: vec!["bw".into(), "xyz".into()],
             ..Default::default()
         };
-        let e = Scenario::resolve(&request).unwrap_err();
+        let problems = Scenario::resolve(&request).unwrap_err();
+        let e = problems.to_string();
         for needle in [
             "--speed",
             "--radius",
@@ -423,6 +488,31 @@ mod tests {
             assert!(e.contains(needle), "missing `{needle}` in:\n{e}");
         }
         assert!(!e.contains("k_sec_lat"), "{e}");
+        // A file says the same by its keys.
+        let keys: Vec<String> = problems.0.iter().map(Problem::as_key).collect();
+        assert_eq!(
+            keys[..3],
+            [
+                "model xyz: not a bogie model; the bogies are bw, bi, ba, or all".to_string(),
+                "speed must be positive, got -3 m/s".to_string(),
+                "radius must be at least 10 m (or inf for straight track), got 0 m".to_string(),
+            ]
+        );
+        assert_eq!(keys[4], "coach_mass: must be positive, got -5");
+        let short_step = Scenario::resolve(&ScenarioRequest {
+            duration: Some(0.5),
+            output_step: Some(1.0),
+            ..Default::default()
+        })
+        .unwrap_err();
+        assert_eq!(
+            short_step.to_string(),
+            "--output-step (1 s) is longer than the run (0.5 s)"
+        );
+        assert_eq!(
+            short_step.0[0].as_key(),
+            "output_step (1 s) is longer than the run (0.5 s)"
+        );
         let ok = Scenario::resolve(&ScenarioRequest {
             set: vec![("tread_friction".into(), 0.25), ("k_sec_lat".into(), 1e6)],
             curve: Some("right".into()),

@@ -33,7 +33,7 @@ pub struct RunArgs {
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let request = args.scenario.request(args.model.clone());
-    let scenario = Scenario::resolve(&request).map_err(CliError::input)?;
+    let scenario = Scenario::resolve(&request).map_err(|p| CliError::input(p.to_string()))?;
     let mut failures = Vec::new();
     let mut summaries = Vec::new();
     for layout in &scenario.models {

@@ -115,7 +115,7 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
     if jobs == Some(0) {
         return Err(CliError::input("--jobs must be at least 1"));
     }
-    let plan = SweepPlan::new(definition).map_err(CliError::input)?;
+    let plan = SweepPlan::new(definition).map_err(|p| CliError::input(p.to_string()))?;
     let options = SweepOptions {
         out,
         jobs,

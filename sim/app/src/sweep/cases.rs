@@ -1,7 +1,7 @@
 //! The case list of a sweep: the models times the Cartesian product of the grid axes, each case
 //! resolved to a checked [`Scenario`] before anything runs; and the shards that partition it.
 
-use sim::scenario::{Scenario, ScenarioRequest};
+use sim::scenario::{Problem, Scenario, ScenarioRequest};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -124,7 +124,7 @@ impl SweepDefinition {
 
     /// The scenario request of a case; values that are not numbers go to `problems` (and
     /// leave the default, so that the request's other problems are still found).
-    fn request(&self, values: &[&str], problems: &mut Vec<String>) -> ScenarioRequest {
+    fn request(&self, values: &[&str], problems: &mut Vec<Trouble>) -> ScenarioRequest {
         let mut r = ScenarioRequest {
             // Every model of the sweep, so that a parameter of one of them is known; the case
             // keeps its own model only (see `SweepPlan::new`).
@@ -145,7 +145,10 @@ impl SweepDefinition {
                 continue;
             }
             let Ok(number) = value.parse::<f64>() else {
-                problems.push(format!("--grid {name}: `{value}` is not a number"));
+                problems.push(Trouble::NotANumber {
+                    axis: name.to_string(),
+                    value: value.to_string(),
+                });
                 continue;
             };
             match name {
@@ -258,34 +261,27 @@ pub struct SweepPlan {
 impl SweepPlan {
     /// Resolves every case; every problem (an unknown name, a value out of range) is reported
     /// here, before anything runs, once per distinct message with the first case it concerns.
-    pub fn new(mut definition: SweepDefinition) -> Result<SweepPlan, String> {
+    pub fn new(mut definition: SweepDefinition) -> Result<SweepPlan, PlanProblems> {
         let models = Scenario::resolve(&ScenarioRequest {
             models: definition.models.clone(),
             ..Default::default()
         })
-        .map_err(|e| e.to_string())?;
+        .map_err(|p| PlanProblems::of(None, p.0.into_iter().map(Trouble::Scenario)))?;
         definition.models = models.models.iter().map(|l| l.model.to_string()).collect();
-        let mut problems = definition.problems();
+        let problems = definition.problems();
         if !problems.is_empty() {
-            return Err(problems.join("\n"));
+            return Err(PlanProblems::of(None, problems.into_iter().map(Trouble::Definition)));
         }
         let count = definition.case_count();
         let columns = definition.columns();
         let mut cases = Vec::with_capacity(count);
+        let mut problems = PlanProblems::default();
         for id in 0..count {
             let (model, values) = definition.case_values(id);
-            let mut parse_problems = Vec::new();
-            let request = definition.request(&values, &mut parse_problems);
-            let resolved = match Scenario::resolve(&request) {
-                Ok(s) if parse_problems.is_empty() => Ok(s),
-                Ok(_) => Err(parse_problems.join("\n")),
-                Err(e) => {
-                    parse_problems.push(e);
-                    Err(parse_problems.join("\n"))
-                }
-            };
-            match resolved {
-                Ok(mut scenario) => {
+            let mut troubles = Vec::new();
+            let request = definition.request(&values, &mut troubles);
+            match Scenario::resolve(&request) {
+                Ok(mut scenario) if troubles.is_empty() => {
                     let layout = scenario
                         .models
                         .iter()
@@ -300,23 +296,103 @@ impl SweepPlan {
                         scenario,
                     });
                 }
-                Err(e) => {
-                    for line in e.lines() {
-                        if !problems.iter().any(|p: &String| p.ends_with(line)) {
-                            problems.push(format!(
-                                "case {id} ({}): {line}",
-                                describe(model, &columns, &values)
-                            ));
-                        }
+                resolved => {
+                    if let Err(p) = resolved {
+                        troubles.extend(p.0.into_iter().map(Trouble::Scenario));
+                    }
+                    let case = format!("{id} ({})", describe(model, &columns, &values));
+                    for trouble in troubles {
+                        problems.add_once(&case, trouble);
                     }
                 }
             }
         }
-        if problems.is_empty() {
+        if problems.0.is_empty() {
             Ok(SweepPlan { definition, cases })
         } else {
-            Err(problems.join("\n"))
+            Err(problems)
         }
+    }
+}
+
+/// What is wrong in a sweep: its definition, or a case's settings.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Trouble {
+    /// Of the definition as a whole (said in the flags' words: a sweep file checks its own).
+    Definition(String),
+    /// A setting of a case that the scenario refuses.
+    Scenario(Problem),
+    /// A swept value that should be a number.
+    NotANumber { axis: String, value: String },
+}
+
+impl Trouble {
+    /// In the command line's words (`--speed must be positive, got -1 m/s`).
+    pub fn as_flag(&self) -> String {
+        match self {
+            Trouble::Definition(m) => m.clone(),
+            Trouble::Scenario(p) => p.as_flag(),
+            Trouble::NotANumber { axis, value } => {
+                format!("--grid {axis}: `{value}` is not a number")
+            }
+        }
+    }
+    /// In a sweep file's words, by its keys (`speed must be positive, got -1 m/s`).
+    pub fn as_key(&self) -> String {
+        match self {
+            Trouble::Definition(m) => m.clone(),
+            Trouble::Scenario(p) => p.as_key(),
+            Trouble::NotANumber { axis, value } => format!("{axis}: `{value}` is not a number"),
+        }
+    }
+}
+
+/// A problem of a sweep, with the first case it concerns (`None`: of the whole sweep).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanProblem {
+    /// `3 (bw speed=-1)`.
+    pub case: Option<String>,
+    pub trouble: Trouble,
+}
+
+/// Every problem of a sweep, each distinct trouble once. Displayed in the command line's
+/// words, one a line.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlanProblems(pub Vec<PlanProblem>);
+
+impl PlanProblems {
+    fn of(case: Option<String>, troubles: impl Iterator<Item = Trouble>) -> Self {
+        PlanProblems(
+            troubles
+                .map(|trouble| PlanProblem {
+                    case: case.clone(),
+                    trouble,
+                })
+                .collect(),
+        )
+    }
+    /// Adds a case's trouble unless an earlier case had the same.
+    fn add_once(&mut self, case: &str, trouble: Trouble) {
+        if !self.0.iter().any(|p| p.trouble == trouble) {
+            self.0.push(PlanProblem {
+                case: Some(case.to_string()),
+                trouble,
+            });
+        }
+    }
+}
+
+impl std::fmt::Display for PlanProblems {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let lines: Vec<String> = self
+            .0
+            .iter()
+            .map(|p| match &p.case {
+                Some(case) => format!("case {case}: {}", p.trouble.as_flag()),
+                None => p.trouble.as_flag(),
+            })
+            .collect();
+        f.write_str(&lines.join("\n"))
     }
 }
 
@@ -392,7 +468,8 @@ mod tests {
             &["bw"],
             &["speed=7,-1", "nonsense=1", "curve=left,up", "radius=abc"],
         ))
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         for needle in [
             "--speed must be positive, got -1",
             "nonsense",
@@ -404,11 +481,14 @@ mod tests {
         // Each distinct problem once.
         assert_eq!(e.matches("not a runtime parameter").count(), 1, "{e}");
         assert_eq!(e.lines().count(), 4, "{e}");
-        let twice = SweepPlan::new(definition(&["bw"], &["speed=7,7", "speed=6"])).unwrap_err();
+        let twice = SweepPlan::new(definition(&["bw"], &["speed=7,7", "speed=6"]))
+            .unwrap_err()
+            .to_string();
         assert!(twice.contains("given twice"), "{twice}");
         let mut fixed = definition(&["bw"], &["speed=6,7"]);
         fixed.base.speed = Some(7.0);
-        assert!(SweepPlan::new(fixed).unwrap_err().contains("both swept"));
+        let both = SweepPlan::new(fixed).unwrap_err().to_string();
+        assert!(both.contains("both swept"), "{both}");
     }
 
     #[test]

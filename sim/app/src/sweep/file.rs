@@ -210,8 +210,9 @@ fn check(raw: RawFile, errors: &mut Errors) -> Option<SweepFile> {
         ..Default::default()
     }) {
         Ok(s) => s.models.iter().map(|l| l.model.to_string()).collect(),
-        Err(e) => {
-            errors.at(span, flagless(&e), None);
+        Err(problems) => {
+            let lines: Vec<String> = problems.0.iter().map(|p| p.as_key()).collect();
+            errors.at(span, lines.join("\n"), None);
             return None;
         }
     };
@@ -346,11 +347,15 @@ fn check(raw: RawFile, errors: &mut Errors) -> Option<SweepFile> {
     }
     // What only the whole sweep can show (each value was fine alone, e.g. an output step
     // longer than a fixed duration): no one place to point at, so the case is named.
-    if let Err(e) = SweepPlan::new(definition.clone()) {
-        for line in e.lines() {
+    if let Err(problems) = SweepPlan::new(definition.clone()) {
+        for p in problems.0 {
+            let line = match p.case {
+                Some(case) => format!("case {case}: {}", p.trouble.as_key()),
+                None => p.trouble.as_key(),
+            };
             errors.at(
                 0..0,
-                line.to_string(),
+                line,
                 Some("each setting is valid alone, not in this combination".into()),
             );
         }
@@ -530,31 +535,11 @@ fn check_value(models: &[String], name: &str, value: &str) -> Result<(), String>
         values: vec![value.to_string()],
     };
     let definition = SweepDefinition::grid(models.to_vec(), vec![axis], BaseSettings::default());
-    SweepPlan::new(definition).map(|_| ()).map_err(|e| {
-        let mut lines: Vec<String> = e.lines().map(flagless).collect();
+    SweepPlan::new(definition).map(|_| ()).map_err(|problems| {
+        let mut lines: Vec<String> = problems.0.iter().map(|p| p.trouble.as_key()).collect();
         lines.dedup();
         lines.join("; ")
     })
-}
-
-/// A message of the flags' checks, said of a file: without `case 0 (bw speed=-1): ` and
-/// without the flag's dashes (`--speed must be positive` -> `speed must be positive`).
-fn flagless(message: &str) -> String {
-    message
-        .lines()
-        .map(|line| {
-            let line = match line.strip_prefix("case ") {
-                Some(rest) => rest.split_once("): ").map_or(line, |(_, m)| m),
-                None => line,
-            };
-            let line = line
-                .strip_prefix("--grid ")
-                .or_else(|| line.strip_prefix("--set "))
-                .unwrap_or(line);
-            line.strip_prefix("--").unwrap_or(line).to_string()
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 #[cfg(test)]
@@ -745,11 +730,24 @@ tread_friction = [0.2, 0.45]
             "{e}"
         );
         let e = error("[fixed]\nduration = 0.5\n[grid]\noutput_step = [0.01, 1]\n");
+        // Said by the file's keys, not the flags (`--output-step`).
         assert!(
-            e.contains("test.toml:1:1: error: case 1 (bw output_step=1)"),
+            e.contains(
+                "test.toml:1:1: error: case 1 (bw output_step=1): output_step (1 s) is longer than the run (0.5 s)"
+            ),
             "{e}"
         );
         assert!(e.contains("not in this combination"), "{e}");
+        let e = error("models = [\"bw\", \"tgv\"]\n");
+        assert!(
+            e.contains("error: model tgv: not a bogie model"),
+            "{e}"
+        );
+        let e = error("[grid]\nk_sec_lat = [1e6, \"soft\"]\n");
+        assert!(
+            e.contains("test.toml:2:19: error: k_sec_lat: `soft` is not a number"),
+            "{e}"
+        );
         let e = error(
             "[sample]\nmethod = \"lhs\"\ncount = 3\nseed = -1\n[sample.parameters]\nspeed = [9]\n",
         );

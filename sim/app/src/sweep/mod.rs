@@ -13,7 +13,10 @@ mod runner;
 pub mod sample;
 mod store;
 
-pub use cases::{BaseSettings, Case, CaseList, GridAxis, Shard, SweepDefinition, SweepPlan};
+pub use cases::{
+    BaseSettings, Case, CaseList, GridAxis, PlanProblem, PlanProblems, Shard, SweepDefinition,
+    SweepPlan, Trouble,
+};
 pub use row::{CaseOutcome, TIMING_COLUMNS, WHEELS, figure_columns, header, row, split};
 pub use runner::{SweepOptions, SweepOutcome, SweepProgress, run_case, run_sweep};
 pub use store::{Merged, SUMMARY_FILE, SWEEP_FILE, SummaryFile, merge, read_sweep_json};
