@@ -412,7 +412,7 @@ fn implicit_and_explicit_runs_agree_through_flange_contact() {
         let forces = |s: &Sample| {
             s.wheels
                 .iter()
-                .flat_map(|w| [w.fx_tread, w.fy_tread, w.n_tread, w.n_flange, w.n_groove])
+                .flat_map(WheelSample::forces)
                 .collect::<Vec<f64>>()
         };
         let peak = reference
@@ -492,7 +492,7 @@ fn interpolated_outputs_equal_evaluated_ones() {
         let forces = |s: &Sample| {
             s.wheels
                 .iter()
-                .flat_map(|w| [w.fx_tread, w.fy_tread, w.n_tread, w.n_flange, w.n_groove])
+                .flat_map(WheelSample::forces)
                 .collect::<Vec<f64>>()
         };
         let peak = evaluated

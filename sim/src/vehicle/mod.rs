@@ -25,7 +25,9 @@ pub use drive::{DrivenFrame, TrackDrive};
 pub use equilibrium::SteadyRolling;
 pub use layout::{BodyLayout, VehicleLayout, WheelLayout};
 pub use ode::VehicleOde;
-pub use sample::{BodyPose, Sample, WheelSample, body_pose};
+pub use sample::{
+    BodyPose, Report, Sample, WHEEL_FIELDS, WheelField, WheelSample, body_pose, wheel_fields_of,
+};
 pub use tread::{TreadCache, TreadConstraints, TreadRows, TreadWheel, tread_row, wheel_geometry};
 
 use crate::constraints::{

@@ -105,46 +105,115 @@ pub struct Sample {
     pub bodies: Vec<BodyPose>,
 }
 
-/// Applies `$op` to every field of [`WheelSample`] but the derived Y/Q: one list of the fields
-/// for the linear combinations below.
-macro_rules! for_each_wheel_field {
-    ($op:ident) => {
-        $op!(
-            fx_tread,
-            fy_tread,
-            mz_tread,
-            n_tread,
-            n_flange,
-            n_groove,
-            t_flange,
-            xi_x,
-            xi_y,
-            xi_sp,
-            attack_angle,
-            y_rel,
-            y_lateral,
-            q_vertical,
-            t_gamma,
-            t_gamma_flange,
-            s
-        )
+/// A quantity of [`WheelSample`]: its name (a column of wheels.csv, a key of summary.json)
+/// and where it is reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WheelField {
+    pub name: &'static str,
+    /// A column of the time histories (wheels.csv).
+    pub in_histories: bool,
+    /// Summarised (peak and steady value) in summary.json.
+    pub in_summary: bool,
+}
+
+/// The one list of [`WheelSample`]'s fields: the table [`WHEEL_FIELDS`] and
+/// [`WheelSample::values`] and [`WheelSample::from_values`] in its order (plain field reads
+/// and writes: a table of accessors would cost an indirect call each).
+macro_rules! wheel_fields {
+    ($($field:ident: $histories:literal, $summary:literal;)*) => {
+        /// Every field of [`WheelSample`], in wheels.csv's column order (the fields it leaves
+        /// out last).
+        pub const WHEEL_FIELDS: [WheelField; [$(stringify!($field)),*].len()] = [$(WheelField {
+            name: stringify!($field),
+            in_histories: $histories,
+            in_summary: $summary,
+        }),*];
+
+        impl WheelSample {
+            /// The values of [`WHEEL_FIELDS`], in its order.
+            pub fn values(&self) -> [f64; WHEEL_FIELDS.len()] {
+                [$(self.$field),*]
+            }
+            /// The sample of [`WheelSample::values`].
+            pub fn from_values(values: [f64; WHEEL_FIELDS.len()]) -> Self {
+                let [$($field),*] = values;
+                WheelSample { $($field),* }
+            }
+        }
     };
 }
 
+wheel_fields! {
+    fx_tread: true, true;
+    fy_tread: true, true;
+    mz_tread: true, true;
+    n_tread: true, true;
+    n_flange: true, true;
+    t_flange: true, true;
+    n_groove: true, true;
+    xi_x: true, false;
+    xi_y: true, false;
+    xi_sp: true, false;
+    attack_angle: true, true;
+    y_rel: true, true;
+    y_over_q: true, true;
+    t_gamma: true, true;
+    y_lateral: true, true;
+    q_vertical: true, true;
+    t_gamma_flange: false, true;
+    s: false, false;
+}
+
+/// Where a [`WheelField`] is reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Report {
+    Histories,
+    Summary,
+}
+
+impl WheelField {
+    pub const fn in_report(&self, report: Report) -> bool {
+        match report {
+            Report::Histories => self.in_histories,
+            Report::Summary => self.in_summary,
+        }
+    }
+}
+
+/// The positions in [`WHEEL_FIELDS`] of the `N` fields that `report` shows, in order (`N` must
+/// be their number: checked at compile time where the result is a constant).
+pub const fn wheel_fields_of<const N: usize>(report: Report) -> [usize; N] {
+    let mut out = [0; N];
+    let (mut i, mut n) = (0, 0);
+    while i < WHEEL_FIELDS.len() {
+        if WHEEL_FIELDS[i].in_report(report) {
+            assert!(n < N, "more wheel fields in the report than N");
+            out[n] = i;
+            n += 1;
+        }
+        i += 1;
+    }
+    assert!(n == N, "fewer wheel fields in the report than N");
+    out
+}
+
 impl WheelSample {
+    /// The contact forces: tread tangential (x, y) and normal, flange and groove normal (N).
+    pub fn forces(&self) -> [f64; 5] {
+        [self.fx_tread, self.fy_tread, self.n_tread, self.n_flange, self.n_groove]
+    }
+
     /// `sum_j weights[j] * samples[j]` field by field, with Y/Q taken again from the combined
     /// Y and Q (a ratio is not linear): the value of an interpolating polynomial through the
     /// samples when the weights are its Lagrange weights.
     pub fn combination<'a>(weighted: impl Iterator<Item = (f64, &'a WheelSample)>) -> Self {
-        let mut out = WheelSample::default();
-        macro_rules! add {
-            ($($field:ident),*) => {
-                for (w, s) in weighted {
-                    $(out.$field += w * s.$field;)*
-                }
-            };
+        let mut sum = [0.0; WHEEL_FIELDS.len()];
+        for (w, s) in weighted {
+            for (total, value) in sum.iter_mut().zip(s.values()) {
+                *total += w * value;
+            }
         }
-        for_each_wheel_field!(add);
+        let mut out = WheelSample::from_values(sum);
         out.y_over_q = y_over_q(out.y_lateral, out.q_vertical);
         out
     }

@@ -5,14 +5,20 @@ use super::summary::{SummaryBuilder, SummarySetup};
 use super::{temporary_path, write_atomically};
 use sim::run::Sink;
 use sim::scenario::Scenario;
-use sim::vehicle::{Sample, Vehicle};
+use sim::vehicle::{Report, Sample, Vehicle, WHEEL_FIELDS, wheel_fields_of};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// The header of wheels.csv: the study's 14 columns (issue 7 fixes them), then the quantities of
-/// the field (Y/Q, T-gamma, and the Y and Q they come from; docs/results.md).
-pub const WHEELS_HEADER: &str = "t,wheel,fx_tread,fy_tread,mz_tread,n_tread,n_flange,t_flange,n_groove,xi_x,xi_y,xi_sp,attack_angle,y_rel,y_over_q,t_gamma,y_lateral,q_vertical";
+/// wheels.csv's columns after `t,wheel`: the study's quantities, then those of the field (Y/Q,
+/// T-gamma, and the Y and Q they come from; docs/results.md), as `WHEEL_FIELDS` orders them.
+const HISTORY_FIELDS: [usize; 16] = wheel_fields_of(Report::Histories);
+
+/// The header of wheels.csv.
+pub fn wheels_header() -> String {
+    let names = HISTORY_FIELDS.map(|i| WHEEL_FIELDS[i].name);
+    format!("t,wheel,{}", names.join(","))
+}
 pub const BODIES_HEADER: &str = "t,body,x,y,z,roll,pitch,yaw";
 
 /// A result folder being written: the CSVs under temporary names until [`ResultFiles::finish`].
@@ -45,7 +51,7 @@ impl ResultFiles {
         };
         Ok(ResultFiles {
             dir: dir.to_path_buf(),
-            wheels: open("wheels.csv", WHEELS_HEADER)?,
+            wheels: open("wheels.csv", &wheels_header())?,
             bodies: open("bodies.csv", BODIES_HEADER)?,
             wheel_names: vehicle.wheels.iter().map(|w| w.layout.name).collect(),
             body_names: vehicle.bodies.iter().map(|b| b.layout.name).collect(),
@@ -60,24 +66,8 @@ impl ResultFiles {
         write_general(&mut self.time, s.t);
         self.rows.clear();
         for (name, w) in self.wheel_names.iter().zip(&s.wheels) {
-            let values = [
-                w.fx_tread,
-                w.fy_tread,
-                w.mz_tread,
-                w.n_tread,
-                w.n_flange,
-                w.t_flange,
-                w.n_groove,
-                w.xi_x,
-                w.xi_y,
-                w.xi_sp,
-                w.attack_angle,
-                w.y_rel,
-                w.y_over_q,
-                w.t_gamma,
-                w.y_lateral,
-                w.q_vertical,
-            ];
+            let all = w.values();
+            let values = HISTORY_FIELDS.map(|i| all[i]);
             self.rows.row(&self.time, name, &values);
         }
         self.wheels.write_all(self.rows.as_bytes())?;

@@ -11,7 +11,7 @@ mod format;
 mod summary;
 
 pub use field::{EVALUATION_LENGTH, nadal_limit, prudhomme_limit};
-pub use files::{BODIES_HEADER, ResultFiles, WHEELS_HEADER};
+pub use files::{BODIES_HEADER, ResultFiles, wheels_header};
 pub use format::general;
 pub use summary::{
     PeakAndSteady, QUANTITIES, STEADY_WINDOW, SummaryBuilder, SummarySetup, field_json, side_name,

@@ -5,40 +5,29 @@
 
 use super::field::{EVALUATION_LENGTH, SlidingMean, Window, nadal_limit, prudhomme_limit};
 use sim::track::Side;
-use sim::vehicle::{Sample, WheelSample};
+use sim::vehicle::{Report, Sample, WHEEL_FIELDS, WheelSample, wheel_fields_of};
 use serde_json::{Map, Value, json};
 
-/// The per-wheel quantities the summary reports a peak and a steady value of, by their
-/// wheels.csv column names (`t_gamma_flange` has no column), and [`readings`] of them: the
-/// names are the fields of [`WheelSample`], so the two cannot drift apart.
-macro_rules! quantities {
-    ($($field:ident),* $(,)?) => {
-        pub const QUANTITIES: [&str; [$(stringify!($field)),*].len()] = [$(stringify!($field)),*];
+/// The positions in `WHEEL_FIELDS` of the per-wheel quantities the summary reports a peak
+/// and a steady value of.
+const SUMMARY_FIELDS: [usize; 14] = wheel_fields_of(Report::Summary);
 
-        /// A wheel sample's values of [`QUANTITIES`], in their order: plain field reads (a
-        /// table of readers cost an indirect call each, 56 a sample).
-        fn readings(w: &WheelSample) -> [f64; QUANTITIES.len()] {
-            [$(w.$field),*]
-        }
-    };
+/// Their names (the wheels.csv column names; `t_gamma_flange` has no column).
+pub const QUANTITIES: [&str; SUMMARY_FIELDS.len()] = {
+    let mut names = [""; SUMMARY_FIELDS.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = WHEEL_FIELDS[SUMMARY_FIELDS[i]].name;
+        i += 1;
+    }
+    names
+};
+
+/// A wheel sample's values of [`QUANTITIES`], in their order.
+fn readings(w: &WheelSample) -> [f64; QUANTITIES.len()] {
+    let all = w.values();
+    SUMMARY_FIELDS.map(|i| all[i])
 }
-
-quantities!(
-    fx_tread,
-    fy_tread,
-    mz_tread,
-    n_tread,
-    n_flange,
-    t_flange,
-    n_groove,
-    attack_angle,
-    y_rel,
-    y_lateral,
-    q_vertical,
-    y_over_q,
-    t_gamma,
-    t_gamma_flange,
-);
 
 /// The steady value is the mean over this last part of the run (s).
 pub const STEADY_WINDOW: f64 = 2.0;
