@@ -445,6 +445,36 @@ fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
     assert_eq!(read_summary(&dir).1, rows);
 }
 
+/// `NAME=V1,...,V1000`: a thousand values from `first` up.
+fn thousand(name: &str, first: f64) -> String {
+    let values: Vec<String> = (0..1000).map(|k| (first * (1.0 + k as f64 * 1e-3)).to_string()).collect();
+    format!("{name}={}", values.join(","))
+}
+
+/// A billion cases are refused, before anything is allocated for them (it was an abort).
+#[test]
+fn a_grid_of_too_many_cases_is_an_input_error() {
+    let dir = out_dir("huge");
+    let grids = [
+        thousand("speed", 1.0),
+        thousand("k_sec_lat", 1e6),
+        thousand("c_sec_lat", 1e4),
+    ];
+    let mut args = vec!["sweep", "--model", "bw", "--out", s(&dir)];
+    for g in &grids {
+        args.extend(["--grid", g.as_str()]);
+    }
+    let o = tram(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let tail = &err[err.len().saturating_sub(300)..];
+    assert_eq!(o.status.code(), Some(2), "{tail}");
+    assert!(
+        err.contains("1 x 1000 x 1000 x 1000 = 1000000000 cases, more than the 1000000"),
+        "{tail}"
+    );
+    assert!(!dir.exists());
+}
+
 /// Unknown names and values out of range are input errors (exit 2) before anything runs: not
 /// even the sweep's folder is made.
 #[test]

@@ -93,9 +93,15 @@ impl SweepDefinition {
 
     /// The number of cases: models times the product of the axes' and the lists' lengths.
     pub fn case_count(&self) -> usize {
-        self.models.len()
-            * self.grid.iter().map(|a| a.values.len()).product::<usize>()
-            * self.lists.iter().map(|l| l.points.len()).product::<usize>()
+        self.factors().fold(1, usize::saturating_mul)
+    }
+
+    /// The numbers whose product is the case count: models, each axis's values, each list's
+    /// points.
+    fn factors(&self) -> impl Iterator<Item = usize> + '_ {
+        std::iter::once(self.models.len())
+            .chain(self.grid.iter().map(|a| a.values.len()))
+            .chain(self.lists.iter().map(|l| l.points.len()))
     }
 
     /// The model and the swept values of case `id` (one per column, empty where a list's
@@ -167,6 +173,19 @@ impl SweepDefinition {
     /// Problems of the definition itself (before its cases are resolved).
     fn problems(&self) -> Vec<String> {
         let mut problems = Vec::new();
+        let count = self.case_count();
+        if count > MAX_CASES {
+            let factors: Vec<String> = self.factors().map(|k| k.to_string()).collect();
+            let count = if count == usize::MAX {
+                "more than 1.8e19".to_string()
+            } else {
+                count.to_string()
+            };
+            problems.push(format!(
+                "{} = {count} cases, more than the {MAX_CASES} a sweep may have: sweep fewer values, or split the sweep into several",
+                factors.join(" x ")
+            ));
+        }
         let b = &self.base;
         let columns = self.columns();
         for (i, name) in columns.iter().enumerate() {
@@ -250,6 +269,11 @@ fn describe(model: &str, columns: &[String], values: &[&str]) -> String {
     }
     text
 }
+
+/// The most cases a sweep may have (the sample counts' bound too): every case is resolved and
+/// held before the first runs, about 0.3 KB each, and a million runs of the study take days on
+/// one machine.
+pub const MAX_CASES: usize = 1_000_000;
 
 /// A checked sweep: its definition and every case resolved.
 #[derive(Debug, Clone)]

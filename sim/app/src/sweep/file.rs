@@ -5,7 +5,9 @@
 //! error points at file:line:column. Every name and value is checked exactly as the same flag
 //! would be (by resolving it into a scenario), so a file and its flags cannot disagree.
 
-use super::cases::{BaseSettings, CaseList, GridAxis, REQUEST_FIELDS, SweepDefinition, SweepPlan};
+use super::cases::{
+    BaseSettings, CaseList, GridAxis, MAX_CASES, REQUEST_FIELDS, SweepDefinition, SweepPlan,
+};
 use super::sample::{SampleMethod, sample};
 use sim::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
 use model_spec::diagnostic::{Diagnostic, Diagnostics, hint, position};
@@ -446,10 +448,10 @@ fn sample_list(
         );
     }
     let count = *s.count.get_ref();
-    if !(1..=1_000_000).contains(&count) {
+    if !(1..=MAX_CASES as i64).contains(&count) {
         errors.at(
             s.count.span(),
-            format!("count must lie in 1..=1000000, got {count}"),
+            format!("count must lie in 1..={MAX_CASES}, got {count}"),
             None,
         );
     }

@@ -14,6 +14,7 @@ pub mod sample;
 mod store;
 
 pub use cases::{
+    MAX_CASES,
     BaseSettings, Case, CaseList, GridAxis, PlanProblem, PlanProblems, Shard, SweepDefinition,
     SweepPlan, Trouble,
 };
