@@ -12,7 +12,7 @@ pub mod info;
 pub mod size;
 pub mod symbolic;
 
-pub use emit::{GeneratedSource, Stats, generate};
+pub use emit::{GENERATED_HEADER, GeneratedSource, Stats, generate};
 pub use engines::{interpreted::InterpretedModel, numeric::NumericModel};
 pub use equations::Equations;
 pub use size::size_warning;

@@ -1,6 +1,7 @@
 //! `tram generate FILE [-o OUT] [--stats]`: the generated Rust of a spec, for inspection.
 use super::CliError;
-use std::path::PathBuf;
+use codegen::GENERATED_HEADER;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct GenerateArgs {
@@ -14,9 +15,16 @@ pub struct GenerateArgs {
     /// compiles slowly or runs slower than the numeric engine (docs/performance.md).
     #[arg(long)]
     pub stats: bool,
+    /// Write over an existing file that does not hold generated code.
+    #[arg(long)]
+    pub force: bool,
 }
 
+
 pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
+    if let Some(path) = &args.output {
+        refuse_to_overwrite(&args.file, path, args.force)?;
+    }
     let model = super::check::load(&args.file)?;
     super::check::warn(&args.file, &model);
     let generated = codegen::generate(&model, &args.file.display().to_string());
@@ -36,4 +44,25 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// The output may replace generated code, never the spec itself nor (without `--force`) any
+/// other file.
+fn refuse_to_overwrite(spec: &Path, output: &Path, force: bool) -> Result<(), CliError> {
+    if let (Ok(a), Ok(b)) = (spec.canonicalize(), output.canonicalize())
+        && a == b
+    {
+        return Err(CliError::input(format!(
+            "-o {} is the spec itself: the generated code would replace it",
+            output.display()
+        )));
+    }
+    let generated = |text: &[u8]| text.starts_with(GENERATED_HEADER.as_bytes());
+    match std::fs::read(output) {
+        Ok(text) if !generated(&text) && !force => Err(CliError::input(format!(
+            "{} exists and does not hold generated code (it does not begin with `{GENERATED_HEADER}`): not written over without --force",
+            output.display()
+        ))),
+        _ => Ok(()),
+    }
 }

@@ -222,6 +222,7 @@ pub struct Merged {
 /// different sweeps, or a case is missing or appears more than once.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
     let first = dirs.first().ok_or("merge needs at least one folder")?;
+    refuse_merge_into(dirs, out)?;
     let (definition, _, _) = read_sweep_json(first)?;
     let header = header(&definition.columns());
     let cases = definition.case_count();
@@ -231,9 +232,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
         let (other, _, _) = read_sweep_json(dir)?;
         if other != definition {
             return Err(format!(
-                "{} and {} hold different sweeps",
+                "{} and {} hold different sweeps (their {} differ)",
                 first.display(),
-                dir.display()
+                dir.display(),
+                differences(&definition, &other).join(", ")
             ));
         }
         for (id, row) in read_rows(&dir.join(SUMMARY_FILE), &header, cases, false)? {
@@ -273,6 +275,49 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
     let rows: BTreeMap<usize, String> = rows.into_iter().map(|(id, (r, _))| (id, r)).collect();
     write_rows(&summary, &header, &rows)?;
     Ok(Merged { cases, summary })
+}
+
+/// A merge writes a new folder: never over a sweep (finished or not) or one of its inputs.
+fn refuse_merge_into(dirs: &[PathBuf], out: &Path) -> Result<(), String> {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some(input) = dirs.iter().find(|d| same(d, out)) {
+        return Err(format!(
+            "--out {} is one of the folders to merge ({}); choose a new folder",
+            out.display(),
+            input.display()
+        ));
+    }
+    if let Some(file) = [SWEEP_FILE, SUMMARY_FILE]
+        .iter()
+        .find(|f| out.join(f).exists())
+    {
+        return Err(format!(
+            "{} already holds a sweep (its {file}); a merge writes a new folder: choose another --out, or remove it first",
+            out.display()
+        ));
+    }
+    Ok(())
+}
+
+/// The parts in which two sweeps' definitions differ.
+fn differences(a: &SweepDefinition, b: &SweepDefinition) -> Vec<&'static str> {
+    let mut parts = Vec::new();
+    if a.models != b.models {
+        parts.push("models");
+    }
+    if a.grid != b.grid {
+        parts.push("grid axes");
+    }
+    if a.lists != b.lists {
+        parts.push("case lists or samples");
+    }
+    if a.base != b.base {
+        parts.push("fixed settings");
+    }
+    parts
 }
 
 /// The first ten items, then how many more.
@@ -368,11 +413,22 @@ mod tests {
         let fc = SummaryFile::open(&c, &def, Shard::parse("2/2").ok()).unwrap();
         fc.append(1, "1,bw,7,ok".into()).unwrap();
         fc.finish().unwrap();
-        let merged = merge(&[c, a], &out).unwrap();
-        let text = std::fs::read_to_string(merged.summary).unwrap();
+        let merged = merge(&[c.clone(), a.clone()], &out).unwrap();
+        let text = std::fs::read_to_string(&merged.summary).unwrap();
         assert_eq!(
             text.lines().skip(1).collect::<Vec<_>>(),
             ["0,bw,6,ok", "1,bw,7,ok", "2,bw,8,ok"]
         );
+        // Never over a sweep, a finished one (the merge's own) or an input.
+        let e = merge(&[c.clone(), a.clone()], &out).unwrap_err();
+        assert!(e.contains("already holds a sweep (its sweep.json)"), "{e}");
+        assert_eq!(std::fs::read_to_string(&merged.summary).unwrap(), text);
+        let e = merge(&[c.clone(), a.clone()], &a).unwrap_err();
+        assert!(e.contains("is one of the folders to merge"), "{e}");
+        // Another sweep is named by what differs.
+        let other = dir("merge-other");
+        SummaryFile::open(&other, &definition("6,7"), None).unwrap().finish().unwrap();
+        let e = merge(&[c, other], &dir("merge-out-2")).unwrap_err();
+        assert!(e.contains("hold different sweeps (their grid axes differ)"), "{e}");
     }
 }
