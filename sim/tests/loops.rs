@@ -364,7 +364,7 @@ fn ball_pendulum_multiplier_is_the_rod_tension_along_a_planar_swing() {
             )
             .unwrap();
         let (q, qd) = (&y[..6], &y[6..]);
-        let r = ode.reducer.accelerations(&ode.sys, &at.at(q, qd)).unwrap();
+        let r = ode.formulation.accelerations(&ode.sys, &at.at(q, qd)).unwrap();
         let (theta, rate) = (q[4], qd[4]);
         seen_bottom |= theta.abs() < 0.1;
         // n: unit vector from the pivot (origin) to the centre of mass
@@ -425,8 +425,8 @@ fn run(
     ode.assemble(0.0, &mut y).unwrap();
     if let Some(p) = partition {
         // from here on the reducer chooses freely, starting from the imposed partition
-        ode.reducer.pin_independent(&[]).unwrap();
-        ode.reducer.set_partition(p).unwrap();
+        ode.formulation.pin_independent(&[]).unwrap();
+        ode.formulation.set_partition(p).unwrap();
     }
     let energy = |y: &[f64]| {
         numeric.energy(&Inputs {
@@ -468,7 +468,7 @@ fn run(
             .drift
             .max((energy(&y).total() - e0.total()).abs() / scale);
     }
-    out.repartitions = ode.reducer.stats().repartitions;
+    out.repartitions = ode.formulation.stats().repartitions;
     out.crank_travel = (y[0] - q0[0]).abs();
     out
 }

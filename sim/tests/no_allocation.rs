@@ -71,15 +71,15 @@ fn the_integration_step_allocates_nothing() {
     let mut ode = ReducedOde::new(sys, reducer);
     let mut y = vec![0.0, -0.947, -1.895, 25.0, 0.0, 0.0];
     ode.assemble(0.0, &mut y).unwrap();
-    ode.reducer.pin_independent(&[]).unwrap();
-    ode.reducer.set_partition(&[2]).unwrap();
+    ode.formulation.pin_independent(&[]).unwrap();
+    ode.formulation.set_partition(&[2]).unwrap();
     assert_eq!(
         allocations_while_integrating(&mut ode, &mut y, 0.0, 2.0),
         0,
         "coordinate partitioning"
     );
     assert!(
-        ode.reducer.stats().repartitions >= 1,
+        ode.formulation.stats().repartitions >= 1,
         "the window should hold a re-partition"
     );
 
@@ -162,7 +162,7 @@ fn moving_targets_and_rows_switched_off_and_on_allocate_nothing() {
         params: &params,
     };
     let (mut q, mut qd) = (y[..6].to_vec(), y[6..].to_vec());
-    let red = &mut ode.reducer;
+    let red = &mut ode.formulation;
     red.set_active_rows(&[true, false, true]).unwrap();
     red.assemble(&sys, &mut q, &mut qd, &at).unwrap();
     red.accelerations(&sys, &at.at(&q, &qd)).unwrap();

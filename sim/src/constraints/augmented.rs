@@ -10,7 +10,7 @@
 use super::dense;
 use super::error::ConstraintError;
 use super::partition::Chooser;
-use super::reducer::{Assembly, DivergenceWatch, TimeInputs};
+use super::assembly::{Assembly, DivergenceWatch, TimeInputs};
 use super::scaled::ScaledJacobian;
 use super::stack::{ConstrainedSystem, ConstraintStack, MassAndForces};
 use model_api::Inputs;
@@ -46,6 +46,9 @@ pub struct AugmentedOptions {
     pub max_iterations: usize,
     /// Phi_q is rank deficient when the pivot ratio of its row-equilibrated form exceeds this.
     pub singular_condition: f64,
+    /// [`AugmentedOde`](super::ode::AugmentedOde) projects the state after each step (off:
+    /// only the Baumgarte terms hold the constraints).
+    pub project_after_step: bool,
 }
 
 impl Default for AugmentedOptions {
@@ -56,6 +59,7 @@ impl Default for AugmentedOptions {
             position_tol: 1e-12,
             max_iterations: 20,
             singular_condition: 1e12,
+            project_after_step: true,
         }
     }
 }
@@ -126,9 +130,6 @@ impl Augmented {
 
     pub fn options(&self) -> &AugmentedOptions {
         &self.options
-    }
-    pub fn set_baumgarte(&mut self, b: Baumgarte) {
-        self.options.baumgarte = b;
     }
     pub fn constraints(&self) -> &ConstraintStack {
         &self.stack

@@ -21,12 +21,16 @@
 // Dense numeric kernels read more clearly with index loops over several arrays at once.
 #![allow(clippy::needless_range_loop)]
 
+mod assembly;
 mod augmented;
+mod cache;
+mod choice;
 pub mod dense;
 mod error;
 pub mod ode;
 mod partition;
 mod reducer;
+mod reduction;
 mod runtime;
 mod scaled;
 mod stack;
@@ -35,7 +39,9 @@ pub mod test_models;
 pub use augmented::{Augmented, AugmentedOptions, Baumgarte, VelocityProjection};
 pub use error::ConstraintError;
 pub use partition::Partition;
-pub use reducer::{Assembly, Reduced, Reducer, ReducerOptions, ReducerStats, TimeInputs};
+pub use assembly::{Assembly, TimeInputs};
+pub use reducer::{Reducer, ReducerOptions, ReducerStats};
+pub use reduction::Reduced;
 pub use runtime::{
     ConstraintContext, ConstraintRows, Level, Motion3, RuntimeConstraint, SensorFixed,
     SensorOnTarget, TargetMotion,

@@ -1,4 +1,5 @@
-//! The constrained equations as first-order ODEs `y = [q; q']` for [`crate::integrate`].
+//! The constrained equations as first-order ODEs `y = [q; q']` for [`crate::integrate`]: one
+//! adaptor, [`ConstrainedOde`], over either [`Formulation`].
 //!
 //! [`ReducedOde`] (coordinate partitioning): each evaluation keeps the independent entries of
 //! `y`, solves the dependent positions and rates from the constraints (Newton warm-started from
@@ -10,16 +11,97 @@
 //! [`AugmentedOde`]: `q''` from the augmented system, and after each step the projection of
 //! [`Augmented::project`] (positions by Gauss-Newton, velocities by the chosen metric).
 
+use super::assembly::TimeInputs;
 use super::augmented::Augmented;
 use super::error::ConstraintError;
-use super::reducer::{Reducer, TimeInputs};
+use super::reducer::Reducer;
 use super::stack::ConstrainedSystem;
 use crate::integrate::OdeSystem;
+
+/// A formulation of the constrained equations as [`ConstrainedOde`] drives it.
+pub trait Formulation {
+    /// The right-hand side assembles the state it is evaluated at (the reduced form), so the
+    /// state after a step is known when f was last evaluated there (DOPRI5's first stage is
+    /// the last one of the step before).
+    const ASSEMBLES_IN_RHS: bool;
+    /// q'' at (q, q'), which the reduced form first assembles in place.
+    fn accelerations_at(
+        &mut self,
+        sys: &ConstrainedSystem,
+        q: &mut [f64],
+        qd: &mut [f64],
+        at: &TimeInputs,
+    ) -> Result<&[f64], ConstraintError>;
+    /// Bring (q, q') onto the constraints after a step. True when f at the result may differ
+    /// from f at the step's end, so that the integrator's derivative there is stale.
+    fn settle(
+        &mut self,
+        sys: &ConstrainedSystem,
+        q: &mut [f64],
+        qd: &mut [f64],
+        at: &TimeInputs,
+    ) -> Result<bool, ConstraintError>;
+}
+
+impl Formulation for Reducer {
+    const ASSEMBLES_IN_RHS: bool = true;
+    fn accelerations_at(
+        &mut self,
+        sys: &ConstrainedSystem,
+        q: &mut [f64],
+        qd: &mut [f64],
+        at: &TimeInputs,
+    ) -> Result<&[f64], ConstraintError> {
+        self.assemble(sys, q, qd, at)?;
+        Ok(self.accelerations(sys, &at.at(q, qd))?.qdd.as_slice())
+    }
+    fn settle(
+        &mut self,
+        sys: &ConstrainedSystem,
+        q: &mut [f64],
+        qd: &mut [f64],
+        at: &TimeInputs,
+    ) -> Result<bool, ConstraintError> {
+        let choices = self.partition().choices;
+        self.assemble(sys, q, qd, at)?;
+        // f depends on y only through its independent entries, which assembly keeps, unless
+        // the assembly chose a new partition.
+        Ok(self.partition().choices != choices)
+    }
+}
+
+impl Formulation for Augmented {
+    const ASSEMBLES_IN_RHS: bool = false;
+    fn accelerations_at(
+        &mut self,
+        sys: &ConstrainedSystem,
+        q: &mut [f64],
+        qd: &mut [f64],
+        at: &TimeInputs,
+    ) -> Result<&[f64], ConstraintError> {
+        let (qdd, _) = self.accelerations(sys, &at.at(q, qd))?;
+        Ok(qdd.as_slice())
+    }
+    fn settle(
+        &mut self,
+        sys: &ConstrainedSystem,
+        q: &mut [f64],
+        qd: &mut [f64],
+        at: &TimeInputs,
+    ) -> Result<bool, ConstraintError> {
+        if !self.options().project_after_step {
+            return Ok(false);
+        }
+        self.project(sys, q, qd, at)?;
+        Ok(true)
+    }
+}
 
 /// Prescribed motion of the driven coordinates: writes `[value, rate, acceleration]` at `t`.
 pub type DriveFn<'a> = &'a dyn Fn(f64, &mut [[f64; 3]]);
 
-/// What both adaptors share: sizes, buffers for q and q', the driven coordinates, parameters.
+/// The adaptor's inputs: sizes, buffers for q and q', the driven coordinates, the parameters
+/// (the model's defaults).
 struct Frame<'a> {
     n: usize,
     q: Vec<f64>,
@@ -78,21 +160,27 @@ struct LastAssembly {
     y_out: Vec<f64>,
 }
 
-/// Coordinate-partitioning ODE over `y = [q; q']` (length 2 nq).
-pub struct ReducedOde<'a> {
+/// A constrained system as an ODE over `y = [q; q']` (length 2 nq), in either formulation.
+pub struct ConstrainedOde<'a, F> {
     pub sys: ConstrainedSystem<'a>,
-    pub reducer: Reducer,
+    pub formulation: F,
     frame: Frame<'a>,
     last: LastAssembly,
 }
 
-impl<'a> ReducedOde<'a> {
-    pub fn new(sys: ConstrainedSystem<'a>, reducer: Reducer) -> Self {
+/// Coordinate partitioning.
+pub type ReducedOde<'a> = ConstrainedOde<'a, Reducer>;
+/// The augmented form, projected after each step (unless
+/// [`super::AugmentedOptions::project_after_step`] is off).
+pub type AugmentedOde<'a> = ConstrainedOde<'a, Augmented>;
+
+impl<'a, F: Formulation> ConstrainedOde<'a, F> {
+    pub fn new(sys: ConstrainedSystem<'a>, formulation: F) -> Self {
         let frame = Frame::new(&sys);
         let dim = 2 * frame.n;
-        ReducedOde {
+        ConstrainedOde {
             sys,
-            reducer,
+            formulation,
             frame,
             last: LastAssembly {
                 valid: false,
@@ -102,42 +190,44 @@ impl<'a> ReducedOde<'a> {
             },
         }
     }
-    /// Runtime parameter values (default: the model's defaults).
-    pub fn set_params(&mut self, params: &[f64]) {
-        self.frame.params.copy_from_slice(params);
-    }
     pub fn set_drive(&mut self, drive: DriveFn<'a>) {
         self.frame.drive = Some(drive);
     }
 
-    /// Assemble `y` in place at `t` (positions and rates): call before the first step.
+    /// Bring `y` onto the constraints at `t` in place, as after a step: call before the first.
     pub fn assemble(&mut self, t: f64, y: &mut [f64]) -> Result<(), ConstraintError> {
-        let (sys, reducer) = (&self.sys, &mut self.reducer);
-        self.frame
-            .with(t, y, |q, qd, at| reducer.assemble(sys, q, qd, at))?;
+        self.settle(t, y).map(|_| ())
+    }
+
+    fn settle(&mut self, t: f64, y: &mut [f64]) -> Result<bool, ConstraintError> {
+        let (sys, formulation) = (&self.sys, &mut self.formulation);
+        let stale = self
+            .frame
+            .with(t, y, |q, qd, at| formulation.settle(sys, q, qd, at))?;
         self.frame.store(y);
-        Ok(())
+        Ok(stale)
     }
 }
 
-impl OdeSystem for ReducedOde<'_> {
+impl<F: Formulation> OdeSystem for ConstrainedOde<'_, F> {
     type Error = ConstraintError;
     fn dim(&self) -> usize {
         2 * self.frame.n
     }
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), ConstraintError> {
-        let (sys, reducer, n) = (&self.sys, &mut self.reducer, self.frame.n);
+        let (sys, formulation, n) = (&self.sys, &mut self.formulation, self.frame.n);
         self.last.valid = false;
         self.frame.with(t, y, |q, qd, at| {
-            reducer.assemble(sys, q, qd, at)?;
-            let out = reducer.accelerations(sys, &at.at(q, qd))?;
+            let qdd = formulation.accelerations_at(sys, q, qd, at)?;
             dydt[..n].copy_from_slice(qd);
-            dydt[n..].copy_from_slice(out.qdd.as_slice());
+            dydt[n..].copy_from_slice(qdd);
             Ok(())
         })?;
-        self.last.y_in.copy_from_slice(y);
-        self.frame.store(&mut self.last.y_out);
-        (self.last.valid, self.last.t) = (true, t);
+        if F::ASSEMBLES_IN_RHS {
+            self.last.y_in.copy_from_slice(y);
+            self.frame.store(&mut self.last.y_out);
+            (self.last.valid, self.last.t) = (true, t);
+        }
         Ok(())
     }
     fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, ConstraintError> {
@@ -147,67 +237,6 @@ impl OdeSystem for ReducedOde<'_> {
             y.copy_from_slice(&self.last.y_out);
             return Ok(false);
         }
-        let choices = self.reducer.partition().choices;
-        self.assemble(t, y)?;
-        // f depends on y only through its independent entries, which assembly keeps, unless
-        // the assembly chose a new partition: then the cached derivative is stale.
-        Ok(self.reducer.partition().choices != choices)
-    }
-}
-
-/// Augmented-formulation ODE over `y = [q; q']`, projected after each step.
-pub struct AugmentedOde<'a> {
-    pub sys: ConstrainedSystem<'a>,
-    pub augmented: Augmented,
-    /// Project after each step (default true).
-    pub project: bool,
-    frame: Frame<'a>,
-}
-
-impl<'a> AugmentedOde<'a> {
-    pub fn new(sys: ConstrainedSystem<'a>, augmented: Augmented) -> Self {
-        let frame = Frame::new(&sys);
-        AugmentedOde {
-            sys,
-            augmented,
-            project: true,
-            frame,
-        }
-    }
-    pub fn set_params(&mut self, params: &[f64]) {
-        self.frame.params.copy_from_slice(params);
-    }
-    pub fn set_drive(&mut self, drive: DriveFn<'a>) {
-        self.frame.drive = Some(drive);
-    }
-    /// Project `y` onto the constraint manifold at `t`.
-    pub fn project_state(&mut self, t: f64, y: &mut [f64]) -> Result<(), ConstraintError> {
-        let (sys, augmented) = (&self.sys, &mut self.augmented);
-        self.frame
-            .with(t, y, |q, qd, at| augmented.project(sys, q, qd, at))?;
-        self.frame.store(y);
-        Ok(())
-    }
-}
-
-impl OdeSystem for AugmentedOde<'_> {
-    type Error = ConstraintError;
-    fn dim(&self) -> usize {
-        2 * self.frame.n
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), ConstraintError> {
-        let (sys, augmented, n) = (&self.sys, &mut self.augmented, self.frame.n);
-        self.frame.with(t, y, |q, qd, at| {
-            let (qdd, _) = augmented.accelerations(sys, &at.at(q, qd))?;
-            dydt[..n].copy_from_slice(qd);
-            dydt[n..].copy_from_slice(qdd.as_slice());
-            Ok(())
-        })
-    }
-    fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, ConstraintError> {
-        if self.project {
-            self.project_state(t, y)?;
-        }
-        Ok(self.project)
+        self.settle(t, y)
     }
 }

@@ -165,7 +165,7 @@ fn point_pendulum_tension_along_a_swing() {
         solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap();
         t = t1;
         let lambda = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..2], &y[2..], t))
             .unwrap()
             .lambda[0];
@@ -205,7 +205,7 @@ fn compound_pendulum_through_runtime_sensor_constraint() {
         solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap();
         t = t1;
         let out = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..3], &y[3..], t))
             .unwrap();
         let (th, w) = (y[2], y[5]);
@@ -345,10 +345,10 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
         crank_turn += (y[2] - last_crank).abs();
         last_crank = y[2];
     }
-    let stats = ode.reducer.stats();
+    let stats = ode.formulation.stats();
     assert!(stats.repartitions >= 1, "no re-partition: {stats:?}");
     assert_ne!(
-        ode.reducer.independent(),
+        ode.formulation.independent(),
         &[8],
         "still on the first partition"
     );
@@ -400,12 +400,12 @@ fn baumgarte_damps_constraint_drift() {
             &sys,
             AugmentedOptions {
                 baumgarte: b,
+                project_after_step: false,
                 ..Default::default()
             },
         )
         .unwrap();
         let mut ode = AugmentedOde::new(sys, aug);
-        ode.project = false;
         // 1 % too long, moving tangentially.
         let mut y = [1.01, 0.0, 0.0, 1.0];
         let solver = Dopri5::with_tolerances(1e-10, 1e-12);
@@ -921,11 +921,11 @@ fn conditioning_does_not_depend_on_the_units_of_the_rows() {
             .integrate(&mut ode, 0.0, 3.0, &mut y, &mut ws)
             .unwrap();
         let out = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..3], &y[3..], 3.0))
             .unwrap()
             .clone();
-        (y, out, ode.reducer.stats(), stats)
+        (y, out, ode.formulation.stats(), stats)
     };
     let (y1, unit, s1, i1) = run(1.0, 1.0);
     for (sx, sz) in [(1e6, 1e-6), (1e4, 1e-3)] {
@@ -1054,7 +1054,7 @@ fn the_partition_is_searched_only_when_it_may_have_degraded() {
     let stats = solver
         .integrate(&mut ode, 0.0, 3.0, &mut y, &mut ws)
         .unwrap();
-    let r = ode.reducer.stats();
+    let r = ode.formulation.stats();
     assert_eq!(r.repartitions, 0, "{r:?}");
     assert!(r.searches <= 2, "{r:?} in {} steps", stats.accepted);
     // FSAL kept: 6 new evaluations per step, plus the initial ones
@@ -1062,7 +1062,7 @@ fn the_partition_is_searched_only_when_it_may_have_degraded() {
         stats.evaluations <= 6 * (stats.accepted + stats.rejected) + 2,
         "{stats:?}"
     );
-    assert_eq!(ode.reducer.partition().choices, 1);
+    assert_eq!(ode.formulation.partition().choices, 1);
 }
 
 /// Two rows nearly parallel (a difference of 1.5e-12): the full-pivoting pivot ratio 1.5e-12
@@ -1202,13 +1202,13 @@ fn constraint_evaluations_per_right_hand_side() {
     let mut ws = solver.workspace(40);
     let (calls, newton) = (
         model.constraint_calls(),
-        ode.reducer.stats().newton_iterations,
+        ode.formulation.stats().newton_iterations,
     );
     let stats = solver
         .integrate(&mut ode, 0.0, 0.5, &mut y, &mut ws)
         .unwrap();
     let calls = model.constraint_calls() - calls;
-    let newton = ode.reducer.stats().newton_iterations - newton;
+    let newton = ode.formulation.stats().newton_iterations - newton;
     // each right-hand side: Newton iterates 0..=N (N + 1) and the assembled rates (1), fewer
     // when a state was evaluated last already
     assert!(

@@ -190,7 +190,7 @@ fn bead_on_a_turning_wire_follows_the_closed_form() {
         (y[1]).abs() < 1e-15 && (y[4] - w * r0).abs() < 1e-14,
         "{y:?}"
     );
-    ode.reducer.pin_independent(&[]).unwrap();
+    ode.formulation.pin_independent(&[]).unwrap();
     let solver = Dopri5::with_tolerances(1e-12, 1e-13);
     let mut ws = solver.workspace(6);
     let mut aug = Augmented::new(&sys, AugmentedOptions::default()).unwrap();
@@ -205,7 +205,7 @@ fn bead_on_a_turning_wire_follows_the_closed_form() {
         let r_num = q[0] * c + q[1] * s;
         let rd_num = qd[0] * c + qd[1] * s;
         let x = inputs(q, qd, &[], t);
-        let out = ode.reducer.accelerations(&ode.sys, &x).unwrap();
+        let out = ode.formulation.accelerations(&ode.sys, &x).unwrap();
         let scale = r.abs().max(1.0);
         worst = worst
             .max((r_num - r).abs() / scale)
@@ -236,7 +236,7 @@ fn bead_on_a_driven_wire_follows_the_closed_form() {
     let mut ode = ReducedOde::new(sys, red);
     ode.set_drive(&drive);
     let mut y = vec![r0, 0.05, 0.0, 0.0];
-    ode.reducer.set_partition(&[0]).unwrap();
+    ode.formulation.set_partition(&[0]).unwrap();
     ode.assemble(0.0, &mut y).unwrap();
     assert!(y[1].abs() < 1e-15 && (y[3] - w * r0).abs() < 1e-14, "{y:?}");
     let solver = Dopri5::with_tolerances(1e-12, 1e-13);
@@ -252,7 +252,7 @@ fn bead_on_a_driven_wire_follows_the_closed_form() {
         let rd = w * (r0 * wt.sinh() + c * (wt.cos() - wt.cosh()));
         let driven = [[wt, w, 0.0]];
         let out = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..2], &y[2..], &driven, t))
             .unwrap();
         let lambda = -m * (2.0 * w * rd + g * wt.cos());
@@ -345,7 +345,7 @@ fn pendulum_on_a_shaken_pivot_matches_the_hand_derivation() {
             .max((y[2] - yr[0]).abs())
             .max((y[5] - yr[1]).abs() / 10.0);
         let x = inputs(&y[..3], &y[3..], &[], t);
-        let out = ode.reducer.accelerations(&ode.sys, &x).unwrap();
+        let out = ode.formulation.accelerations(&ode.sys, &x).unwrap();
         // centre of mass c = p0 + l (sin th, -cos th): c'' from theta'', theta' and p0''
         let (th, w) = (y[2], y[5]);
         let thdd = out.qdd[2];
