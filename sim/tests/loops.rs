@@ -364,7 +364,10 @@ fn ball_pendulum_multiplier_is_the_rod_tension_along_a_planar_swing() {
             )
             .unwrap();
         let (q, qd) = (&y[..6], &y[6..]);
-        let r = ode.formulation.accelerations(&ode.sys, &at.at(q, qd)).unwrap();
+        let r = ode
+            .formulation
+            .accelerations(&ode.sys, &at.at(q, qd))
+            .unwrap();
         let (theta, rate) = (q[4], qd[4]);
         seen_bottom |= theta.abs() < 0.1;
         // n: unit vector from the pivot (origin) to the centre of mass

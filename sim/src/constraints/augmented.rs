@@ -7,10 +7,10 @@
 //! one of the m x m complement). The rows are equilibrated first (see [`ScaledJacobian`]):
 //! with `D_r Phi_q` in place of Phi_q the multipliers come out as `D_r^-1 lambda`.
 
+use super::assembly::{Assembly, DivergenceWatch, TimeInputs};
 use super::dense;
 use super::error::ConstraintError;
 use super::partition::Chooser;
-use super::assembly::{Assembly, DivergenceWatch, TimeInputs};
 use super::scaled::ScaledJacobian;
 use super::stack::{ConstrainedSystem, ConstraintStack, MassAndForces};
 use model_api::Inputs;

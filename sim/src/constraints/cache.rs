@@ -13,9 +13,11 @@
 //! | the scaled Jacobian A | positions, layout |
 //! | the factors of A_u and their conditioning measure | positions, layout, partition |
 //! | P^T M P, B, T, M~ and its Cholesky factor | positions, layout, partition |
+//! | the prepared state that `resolve_with` solves again | positions, layout, partition |
 //!
-//! The rates are not among the inputs: nothing cached depends on them, which is what lets a
-//! Jacobian's rate columns and the contact loop's re-solves reuse every factorisation.
+//! The rates are not among the inputs: only the prepared state depends on them, and an
+//! assembly (which may change them at the same positions) clears its stamp. That is what lets
+//! a Jacobian's rate columns and the contact loop's re-solves reuse every factorisation.
 
 use std::ops::Deref;
 

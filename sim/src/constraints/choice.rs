@@ -254,7 +254,11 @@ impl PartitionChoice {
         }
     }
 
-    fn kept_or_improved(&mut self, stack: &ConstraintStack, t: f64) -> Result<f64, ConstraintError> {
+    fn kept_or_improved(
+        &mut self,
+        stack: &ConstraintStack,
+        t: f64,
+    ) -> Result<f64, ConstraintError> {
         let measured = match self.baseline {
             Baseline::Unchosen => return self.choose(stack, t),
             Baseline::Imposed => false,

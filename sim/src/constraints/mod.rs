@@ -2,17 +2,19 @@
 //!
 //! `M q'' + Phi_q^T lambda = Q - bias`, `Phi(q, t) = 0`, `Phi_q q'' = gamma`.
 //!
-//! - [`Reducer`]: coordinate partitioning. Dependent coordinates u are chosen by full-pivoting
-//!   elimination of Phi_q and re-chosen when cond(Phi_u) degrades; positions by Newton on Phi,
-//!   velocities and accelerations from the constraint equations, then `M~ v'' = Q~` and the
-//!   multipliers from the u-rows.
+//! - [`Reducer`]: coordinate partitioning, in three parts. The partition choice (`choice.rs`):
+//!   dependent coordinates u by full-pivoting elimination of Phi_q, re-chosen when cond(Phi_u)
+//!   degrades. The assembly (`assembly.rs`): positions by Newton on Phi, velocities from the
+//!   constraint equations. The reduction (`reduction.rs`): `M~ v'' = Q~` and the multipliers
+//!   from the u-rows. What each keeps between calls is stamped by one cache (`cache.rs`).
 //! - [`Augmented`]: the augmented (index-1 DAE) formulation
 //!   `[[M, Phi_q^T], [Phi_q, 0]] [q''; lambda] = [Q - bias; gamma]` with optional Baumgarte
 //!   stabilisation and a projection onto the constraint manifold after each step.
 //! - [`RuntimeConstraint`]: constraints supplied at run time, appended after the model's rows
 //!   (the hook wheel-rail contact uses); [`SensorOnTarget`] holds a sensor point on a moving
 //!   target along moving directions, [`SensorFixed`] on a fixed one.
-//! - [`ode`]: first-order ODE adaptors of both formulations for [`crate::integrate`].
+//! - [`ode`]: the first-order ODE adaptor for [`crate::integrate`], over either formulation
+//!   ([`ode::Formulation`]).
 //!
 //! Model/Data split: a [`ConstrainedSystem`] (model plus runtime constraints) is immutable and
 //! shared; a [`Reducer`] or [`Augmented`] is the workspace of one worker, sized once, and the
@@ -36,10 +38,10 @@ mod scaled;
 mod stack;
 pub mod test_models;
 
+pub use assembly::{Assembly, TimeInputs};
 pub use augmented::{Augmented, AugmentedOptions, Baumgarte, VelocityProjection};
 pub use error::ConstraintError;
 pub use partition::Partition;
-pub use assembly::{Assembly, TimeInputs};
 pub use reducer::{Reducer, ReducerOptions, ReducerStats};
 pub use reduction::Reduced;
 pub use runtime::{

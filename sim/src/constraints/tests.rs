@@ -276,6 +276,63 @@ fn the_reduced_mass_is_kept_while_only_the_rates_change() {
     assert_eq!(r, fresh(&q2, &faster));
 }
 
+/// Each cached quantity is kept until an input it depends on moves (cache.rs): the same state
+/// and a re-solve form and search nothing; the same coordinate scales set again are a new
+/// layout (a new choice and a new mass reduction), an imposed partition a new partition (a new
+/// mass reduction, no search), both giving the same numbers; a new time is new positions' inputs.
+/// A re-solve is refused once the layout or the partition has moved.
+#[test]
+fn each_cached_quantity_is_kept_until_an_input_it_depends_on_moves() {
+    let fb = FourBar::standard(9.81);
+    let sys = ConstrainedSystem::new(&fb);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    let (q, qd) = four_bar_state(&fb, &mut red, 0.7, 3.0);
+    let x = inputs(&q, &qd, 0.0);
+    let bits = |r: &Reduced| -> Vec<u64> {
+        let values = r.qdd.iter().chain(r.lambda.iter());
+        values.map(|v| v.to_bits()).collect()
+    };
+    let counts = |red: &Reducer| (red.stats().mass_reductions, red.stats().searches);
+    let first = bits(red.accelerations(&sys, &x).unwrap());
+    let (formed, searched) = counts(&red);
+    assert_eq!(bits(red.accelerations(&sys, &x).unwrap()), first);
+    assert_eq!(bits(red.resolve_with(0.0, &[0.0; 9]).unwrap()), first);
+    assert_eq!(counts(&red), (formed, searched), "the same state");
+
+    red.set_coordinate_scales(&[1.0; 9]).unwrap();
+    assert!(red.resolve_with(0.0, &[0.0; 9]).is_err(), "a new layout");
+    assert_eq!(bits(red.accelerations(&sys, &x).unwrap()), first);
+    assert_eq!(counts(&red), (formed + 1, searched + 1), "a new layout");
+
+    let independent = red.independent().to_vec();
+    red.set_partition(&independent).unwrap();
+    assert!(red.resolve_with(0.0, &[0.0; 9]).is_err(), "a new partition");
+    assert_eq!(bits(red.accelerations(&sys, &x).unwrap()), first);
+    assert_eq!(counts(&red), (formed + 2, searched + 1), "a new partition");
+
+    red.accelerations(&sys, &inputs(&q, &qd, 0.5)).unwrap();
+    assert_eq!(counts(&red), (formed + 3, searched + 1), "a new time");
+}
+
+/// The tangent predictor needs Phi_u's factors at the converged state: after a layout change
+/// at the same positions they are stale, and Newton starts from the caller's guess (4
+/// corrections from z = -0.95, none from the tangent; see the test before).
+#[test]
+fn the_tangent_predictor_needs_the_factors_of_the_converged_state() {
+    let p = PointPendulum::new(1.0, 1.0, 9.81);
+    let sys = ConstrainedSystem::new(&p);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    red.set_partition(&[0]).unwrap();
+    let mut q = [0.6, -0.9];
+    red.assemble_positions(&sys, &mut q, &AT0).unwrap();
+    red.accelerations(&sys, &inputs(&q, &[0.0, 0.0], 0.0))
+        .unwrap();
+    red.set_coordinate_scales(&[1.0, 1.0]).unwrap();
+    let mut moved = [q[0] + 1e-7, -0.95];
+    let a = red.assemble_positions(&sys, &mut moved, &AT0).unwrap();
+    assert_eq!((a.iterations, red.dependent()), (4, &[1][..]));
+}
+
 #[test]
 fn partitioning_and_augmented_agree_at_random_states() {
     let fb = FourBar::standard(9.81);
