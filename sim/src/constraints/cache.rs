@@ -105,14 +105,12 @@ impl<T> Cached<T> {
     pub fn is_current(&self, now: Generation) -> bool {
         self.stamp.is_current(now)
     }
-    /// Recompute with `compute` unless current at `now`; true when it ran.
-    pub fn update(&mut self, now: Generation, compute: impl FnOnce(&mut T)) -> bool {
-        if self.is_current(now) {
-            return false;
+    /// Recompute with `compute` unless current at `now`.
+    pub fn update(&mut self, now: Generation, compute: impl FnOnce(&mut T)) {
+        if !self.is_current(now) {
+            compute(&mut self.value);
+            self.stamp.mark(now);
         }
-        compute(&mut self.value);
-        self.stamp.mark(now);
-        true
     }
     /// Swap values with `other` (computed at `now`): a candidate factorisation adopted.
     pub fn replace(&mut self, other: &mut T, now: Generation) {
@@ -182,10 +180,11 @@ mod tests {
     #[test]
     fn a_cached_value_is_computed_once_per_generation() {
         let mut runs = Cached::new(0, Depends::Layout);
-        assert!(runs.update(NOW, |v| *v += 1));
-        assert!(!runs.update(NOW, |v| *v += 1));
+        runs.update(NOW, |v| *v += 1);
+        runs.update(NOW, |v| *v += 1);
+        assert_eq!(*runs, 1, "once at NOW");
         let next = Generation { layout: 3, ..NOW };
-        assert!(runs.update(next, |v| *v += 1));
+        runs.update(next, |v| *v += 1);
         assert_eq!(*runs, 2);
         *runs.stale_mut() = 7;
         assert!(!runs.is_current(next), "unstamped until marked");

@@ -254,6 +254,7 @@ impl PartitionChoice {
         }
     }
 
+    /// The current partition if it is within its bounds, else the best the search finds.
     fn kept_or_improved(
         &mut self,
         stack: &ConstraintStack,
