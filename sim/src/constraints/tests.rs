@@ -165,7 +165,7 @@ fn point_pendulum_tension_along_a_swing() {
         solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap();
         t = t1;
         let lambda = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..2], &y[2..], t))
             .unwrap()
             .lambda[0];
@@ -205,7 +205,7 @@ fn compound_pendulum_through_runtime_sensor_constraint() {
         solver.integrate(&mut ode, t, t1, &mut y, &mut ws).unwrap();
         t = t1;
         let out = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..3], &y[3..], t))
             .unwrap();
         let (th, w) = (y[2], y[5]);
@@ -274,6 +274,63 @@ fn the_reduced_mass_is_kept_while_only_the_rates_change() {
         "formed for new positions"
     );
     assert_eq!(r, fresh(&q2, &faster));
+}
+
+/// Each cached quantity is kept until an input it depends on moves (cache.rs): the same state
+/// and a re-solve form and search nothing; the same coordinate scales set again are a new
+/// layout (a new choice and a new mass reduction), an imposed partition a new partition (a new
+/// mass reduction, no search), both giving the same numbers; a new time is new positions' inputs.
+/// A re-solve is refused once the layout or the partition has moved.
+#[test]
+fn each_cached_quantity_is_kept_until_an_input_it_depends_on_moves() {
+    let fb = FourBar::standard(9.81);
+    let sys = ConstrainedSystem::new(&fb);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    let (q, qd) = four_bar_state(&fb, &mut red, 0.7, 3.0);
+    let x = inputs(&q, &qd, 0.0);
+    let bits = |r: &Reduced| -> Vec<u64> {
+        let values = r.qdd.iter().chain(r.lambda.iter());
+        values.map(|v| v.to_bits()).collect()
+    };
+    let counts = |red: &Reducer| (red.stats().mass_reductions, red.stats().searches);
+    let first = bits(red.accelerations(&sys, &x).unwrap());
+    let (formed, searched) = counts(&red);
+    assert_eq!(bits(red.accelerations(&sys, &x).unwrap()), first);
+    assert_eq!(bits(red.resolve_with(0.0, &[0.0; 9]).unwrap()), first);
+    assert_eq!(counts(&red), (formed, searched), "the same state");
+
+    red.set_coordinate_scales(&[1.0; 9]).unwrap();
+    assert!(red.resolve_with(0.0, &[0.0; 9]).is_err(), "a new layout");
+    assert_eq!(bits(red.accelerations(&sys, &x).unwrap()), first);
+    assert_eq!(counts(&red), (formed + 1, searched + 1), "a new layout");
+
+    let independent = red.independent().to_vec();
+    red.set_partition(&independent).unwrap();
+    assert!(red.resolve_with(0.0, &[0.0; 9]).is_err(), "a new partition");
+    assert_eq!(bits(red.accelerations(&sys, &x).unwrap()), first);
+    assert_eq!(counts(&red), (formed + 2, searched + 1), "a new partition");
+
+    red.accelerations(&sys, &inputs(&q, &qd, 0.5)).unwrap();
+    assert_eq!(counts(&red), (formed + 3, searched + 1), "a new time");
+}
+
+/// The tangent predictor needs Phi_u's factors at the converged state: after a layout change
+/// at the same positions they are stale, and Newton starts from the caller's guess (4
+/// corrections from z = -0.95, none from the tangent; see the test before).
+#[test]
+fn the_tangent_predictor_needs_the_factors_of_the_converged_state() {
+    let p = PointPendulum::new(1.0, 1.0, 9.81);
+    let sys = ConstrainedSystem::new(&p);
+    let mut red = Reducer::new(&sys, ReducerOptions::default()).unwrap();
+    red.set_partition(&[0]).unwrap();
+    let mut q = [0.6, -0.9];
+    red.assemble_positions(&sys, &mut q, &AT0).unwrap();
+    red.accelerations(&sys, &inputs(&q, &[0.0, 0.0], 0.0))
+        .unwrap();
+    red.set_coordinate_scales(&[1.0, 1.0]).unwrap();
+    let mut moved = [q[0] + 1e-7, -0.95];
+    let a = red.assemble_positions(&sys, &mut moved, &AT0).unwrap();
+    assert_eq!((a.iterations, red.dependent()), (4, &[1][..]));
 }
 
 #[test]
@@ -345,10 +402,10 @@ fn four_bar_integration_repartitions_and_conserves_energy() {
         crank_turn += (y[2] - last_crank).abs();
         last_crank = y[2];
     }
-    let stats = ode.reducer.stats();
+    let stats = ode.formulation.stats();
     assert!(stats.repartitions >= 1, "no re-partition: {stats:?}");
     assert_ne!(
-        ode.reducer.independent(),
+        ode.formulation.independent(),
         &[8],
         "still on the first partition"
     );
@@ -400,12 +457,12 @@ fn baumgarte_damps_constraint_drift() {
             &sys,
             AugmentedOptions {
                 baumgarte: b,
+                project_after_step: false,
                 ..Default::default()
             },
         )
         .unwrap();
         let mut ode = AugmentedOde::new(sys, aug);
-        ode.project = false;
         // 1 % too long, moving tangentially.
         let mut y = [1.01, 0.0, 0.0, 1.0];
         let solver = Dopri5::with_tolerances(1e-10, 1e-12);
@@ -921,11 +978,11 @@ fn conditioning_does_not_depend_on_the_units_of_the_rows() {
             .integrate(&mut ode, 0.0, 3.0, &mut y, &mut ws)
             .unwrap();
         let out = ode
-            .reducer
+            .formulation
             .accelerations(&ode.sys, &inputs(&y[..3], &y[3..], 3.0))
             .unwrap()
             .clone();
-        (y, out, ode.reducer.stats(), stats)
+        (y, out, ode.formulation.stats(), stats)
     };
     let (y1, unit, s1, i1) = run(1.0, 1.0);
     for (sx, sz) in [(1e6, 1e-6), (1e4, 1e-3)] {
@@ -1054,7 +1111,7 @@ fn the_partition_is_searched_only_when_it_may_have_degraded() {
     let stats = solver
         .integrate(&mut ode, 0.0, 3.0, &mut y, &mut ws)
         .unwrap();
-    let r = ode.reducer.stats();
+    let r = ode.formulation.stats();
     assert_eq!(r.repartitions, 0, "{r:?}");
     assert!(r.searches <= 2, "{r:?} in {} steps", stats.accepted);
     // FSAL kept: 6 new evaluations per step, plus the initial ones
@@ -1062,7 +1119,7 @@ fn the_partition_is_searched_only_when_it_may_have_degraded() {
         stats.evaluations <= 6 * (stats.accepted + stats.rejected) + 2,
         "{stats:?}"
     );
-    assert_eq!(ode.reducer.partition().choices, 1);
+    assert_eq!(ode.formulation.partition().choices, 1);
 }
 
 /// Two rows nearly parallel (a difference of 1.5e-12): the full-pivoting pivot ratio 1.5e-12
@@ -1202,13 +1259,13 @@ fn constraint_evaluations_per_right_hand_side() {
     let mut ws = solver.workspace(40);
     let (calls, newton) = (
         model.constraint_calls(),
-        ode.reducer.stats().newton_iterations,
+        ode.formulation.stats().newton_iterations,
     );
     let stats = solver
         .integrate(&mut ode, 0.0, 0.5, &mut y, &mut ws)
         .unwrap();
     let calls = model.constraint_calls() - calls;
-    let newton = ode.reducer.stats().newton_iterations - newton;
+    let newton = ode.formulation.stats().newton_iterations - newton;
     // each right-hand side: Newton iterates 0..=N (N + 1) and the assembled rates (1), fewer
     // when a state was evaluated last already
     assert!(
