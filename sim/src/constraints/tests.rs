@@ -797,39 +797,8 @@ fn a_singular_partition_is_replaced_not_used() {
     assert_eq!(red.partition().choices, 2);
 }
 
-mod allocation {
-    //! Counts heap allocations made by the current thread, to check the per-step path.
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-
-    thread_local! {
-        static COUNT: Cell<usize> = const { Cell::new(0) };
-    }
-
-    pub struct Counting;
-
-    // SAFETY: forwards to the system allocator; only a counter is added.
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-            unsafe { System.alloc(layout) }
-        }
-        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-            unsafe { System.dealloc(ptr, layout) }
-        }
-        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-            unsafe { System.realloc(ptr, layout, new_size) }
-        }
-    }
-
-    #[global_allocator]
-    static GLOBAL: Counting = Counting;
-
-    pub fn count() -> usize {
-        COUNT.with(|c| c.get())
-    }
-}
+#[path = "../../tests/support/counting_allocator.rs"]
+mod allocation;
 
 #[test]
 fn per_step_path_allocates_nothing() {
@@ -848,11 +817,11 @@ fn per_step_path_allocates_nothing() {
         aug.project(&sys, qw, qdw, &AT0).unwrap();
     };
     step(&mut red, &mut aug, &mut qw, &mut qdw);
-    let before = allocation::count();
+    let before = allocation::allocations();
     step(&mut red, &mut aug, &mut qw, &mut qdw);
     step(&mut red, &mut aug, &mut qw, &mut qdw);
     assert_eq!(
-        allocation::count() - before,
+        allocation::allocations() - before,
         0,
         "allocations in the per-step path"
     );
@@ -866,13 +835,13 @@ fn per_step_path_allocates_nothing() {
     solver
         .integrate(&mut ode, 0.0, 0.01, &mut y, &mut ws)
         .unwrap();
-    let before = allocation::count();
+    let before = allocation::allocations();
     let stats = solver
         .integrate(&mut ode, 0.01, 0.2, &mut y, &mut ws)
         .unwrap();
     assert!(stats.accepted > 3);
     assert_eq!(
-        allocation::count() - before,
+        allocation::allocations() - before,
         0,
         "allocations while integrating"
     );
