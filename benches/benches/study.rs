@@ -6,10 +6,10 @@
 //!
 //! `cargo bench -p benches --bench study`
 use benches::timed;
-use tram::output::ResultFiles;
 use sim::run::{RunStatus, run};
 use sim::scenario::{Scenario, ScenarioRequest};
 use sim::vehicle::layout;
+use tram::output::ResultFiles;
 
 const REPEATS: usize = 3;
 

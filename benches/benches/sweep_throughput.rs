@@ -15,9 +15,9 @@
 //! --jobs N` runs them (the summary only, no histories), into a temporary folder that is
 //! removed afterwards. Linux only (`/proc`); a bad argument is a message and exit code 2.
 use benches::ProcessUsage;
-use tram::sweep::{BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, run_sweep};
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
+use tram::sweep::{BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, run_sweep};
 
 /// What one sweep measured, in its own process.
 #[derive(Debug, Clone, Copy)]

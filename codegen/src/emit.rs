@@ -181,12 +181,25 @@ fn kernel_table(eq: &Equations) -> Vec<Kernel> {
     // The rates' rows only, for sensors whose pose and Jacobian are those of x already.
     let (r_outputs, r_targets) = sensor_rows(&|r| RATE_ROWS.contains(&r));
     let mut table = vec![
-        kernel("mass_matrix", eq.mass_lower.clone(), mass_targets(nq), m_pre.clone()),
-        kernel("bias", eq.bias.clone(), vector_targets("bias", nq), b_pre.clone()),
+        kernel(
+            "mass_matrix",
+            eq.mass_lower.clone(),
+            mass_targets(nq),
+            m_pre.clone(),
+        ),
+        kernel(
+            "bias",
+            eq.bias.clone(),
+            vector_targets("bias", nq),
+            b_pre.clone(),
+        ),
         kernel(
             "mass_matrix_and_bias",
             eq.mass_lower.iter().chain(&eq.bias).copied().collect(),
-            mass_targets(nq).into_iter().chain(vector_targets("bias", nq)).collect(),
+            mass_targets(nq)
+                .into_iter()
+                .chain(vector_targets("bias", nq))
+                .collect(),
             quote! { #m_pre #b_pre },
         ),
         kernel(

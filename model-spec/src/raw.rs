@@ -5,8 +5,8 @@
 //! enums are avoided on purpose: serde buffers their content and the spans are lost, so
 //! the force and constraint kinds are flat structs whose fields are checked per `type`.
 
-use serde::Deserialize;
 use crate::literal::{self, FromLiteral, Literal};
+use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_spanned::Spanned;
 use std::fmt;
@@ -292,7 +292,10 @@ impl FromLiteral for Axis {
     fn from_literal<E: de::Error>(l: Literal) -> Result<Axis, E> {
         match l {
             Literal::Text(t) => Ok(Axis::Named(t)),
-            number => Err(de::Error::invalid_type(number.unexpected(), &Self::EXPECTING)),
+            number => Err(de::Error::invalid_type(
+                number.unexpected(),
+                &Self::EXPECTING,
+            )),
         }
     }
     fn from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<Axis, A::Error> {
@@ -313,7 +316,10 @@ impl<'de> Deserialize<'de> for Axis {
 impl FromLiteral for ScalarOrVec {
     const EXPECTING: &'static str = "a number, an expression string or an array of three of them";
     fn from_literal<E: de::Error>(l: Literal) -> Result<ScalarOrVec, E> {
-        Ok(ScalarOrVec::One(Spanned::new(0..0, Scalar::from_literal(l)?)))
+        Ok(ScalarOrVec::One(Spanned::new(
+            0..0,
+            Scalar::from_literal(l)?,
+        )))
     }
     fn from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<ScalarOrVec, A::Error> {
         let mut v: Vec<S<Scalar>> = Vec::new();

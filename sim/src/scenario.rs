@@ -198,7 +198,9 @@ impl Scenario {
         }
         if let Some(r) = request.radius {
             p.check(r >= MIN_CURVE_RADIUS && !r.is_nan(), "radius", || {
-                format!("must be at least {MIN_CURVE_RADIUS} m (or inf for straight track), got {r} m")
+                format!(
+                    "must be at least {MIN_CURVE_RADIUS} m (or inf for straight track), got {r} m"
+                )
             });
             s.radius = r;
         }

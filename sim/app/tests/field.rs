@@ -3,10 +3,10 @@
 //! symmetry between a left and a right curve, and the rail and axle sums of the summary.
 
 use sim::contact::kinematics::CREEPAGE_REGULARISATION_SPEED;
-use tram::output::{SummaryBuilder, SummarySetup, field_json};
 use sim::run::{RunStatus, run};
 use sim::scenario::{Scenario, ScenarioRequest};
 use sim::vehicle::{Sample, WheelSample, layout};
+use tram::output::{SummaryBuilder, SummarySetup, field_json};
 
 fn scenario(curve: &str, duration: f64) -> Scenario {
     let mut s = Scenario::resolve(&ScenarioRequest {

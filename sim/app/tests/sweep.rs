@@ -3,16 +3,16 @@
 mod common;
 use common::tram;
 use serde_json::Value;
-use tram::output::{ResultFiles, summary_json};
 use sim::scenario::{Scenario, ScenarioRequest};
-use tram::sweep::{
-    BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, TIMING_COLUMNS,
-    figure_columns, run_sweep, split,
-};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+use tram::output::{ResultFiles, summary_json};
+use tram::sweep::{
+    BaseSettings, GridAxis, SweepDefinition, SweepOptions, SweepPlan, TIMING_COLUMNS,
+    figure_columns, run_sweep, split,
+};
 
 fn out_dir(name: &str) -> PathBuf {
     common::out_dir("sweep", name)
@@ -447,7 +447,9 @@ fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
 
 /// `NAME=V1,...,V1000`: a thousand values from `first` up.
 fn thousand(name: &str, first: f64) -> String {
-    let values: Vec<String> = (0..1000).map(|k| (first * (1.0 + k as f64 * 1e-3)).to_string()).collect();
+    let values: Vec<String> = (0..1000)
+        .map(|k| (first * (1.0 + k as f64 * 1e-3)).to_string())
+        .collect();
     format!("{name}={}", values.join(","))
 }
 

@@ -44,7 +44,7 @@ use crate::contact::{
 };
 use crate::loads::add_generalized_forces;
 use crate::track::Track;
-use model_api::{Dynamics, Inputs, SensorKinematics};
+use model_api::{Dynamics, Inputs, ModelInfo, SensorKinematics};
 use nalgebra::{Matrix3, Vector3};
 use std::cell::RefCell;
 use std::fmt;
@@ -149,11 +149,11 @@ impl From<ConstraintError> for VehicleError {
     }
 }
 
-/// One wheel of the vehicle.
+/// One wheel of the vehicle (its tread row's data is the tread constraints':
+/// [`Vehicle::tread_wheels`], in the same order).
 #[derive(Debug, Clone)]
 pub struct Wheel {
     pub layout: WheelLayout,
-    pub tread: TreadWheel,
     pub geometry: WheelGeometry,
     pub shape: TreadShape,
     /// Index of its spin coordinate.
@@ -223,6 +223,14 @@ pub struct VehicleStats {
     pub max_constraint_residual: f64,
 }
 
+/// The flange and groove contacts' part of a workspace.
+struct FaceState {
+    /// Per wheel, its gauge and groove faces' last exact evaluation, to bound their gaps by.
+    gap_references: Vec<[Option<GapReference>; 2]>,
+    /// The generalised forces of every face in contact.
+    loads: Vec<f64>,
+}
+
 /// Buffers of one worker's evaluations ("Data" of the Model/Data split).
 pub struct VehicleWorkspace {
     reducer: Reducer,
@@ -233,10 +241,8 @@ pub struct VehicleWorkspace {
     /// The time `driven` holds (NaN: none yet).
     driven_t: f64,
     sensors: Vec<SensorKinematics>,
-    flange_loads: Vec<f64>,
+    faces: FaceState,
     extra: Vec<f64>,
-    /// Per wheel, its gauge and groove faces' last exact evaluation, to bound their gaps by.
-    gap_references: Vec<[Option<GapReference>; 2]>,
     /// The wheels at the last evaluated state.
     pub wheels: Vec<WheelEval>,
     /// q'' at the last evaluated state.
@@ -251,96 +257,55 @@ impl Vehicle {
         layout: &'static VehicleLayout,
         settings: VehicleSettings,
     ) -> Result<Vehicle, VehicleError> {
-        let info = model.info().clone();
-        let params = parameter_values(&info, &settings.parameters)?;
-        let param = |name: &str| {
-            info.parameters
-                .iter()
-                .position(|p| p.0 == name)
-                .map(|i| params[i])
-                .ok_or_else(|| {
-                    setup(format!(
-                        "model `{}` has no runtime parameter `{name}`",
-                        info.name
-                    ))
-                })
-        };
-        let coordinate = |name: &str| {
-            info.coordinates
-                .iter()
-                .position(|c| c == name)
-                .ok_or_else(|| setup(format!("model `{}` has no coordinate `{name}`", info.name)))
-        };
-        let sensor = |name: &str| {
-            info.sensors
-                .iter()
-                .position(|c| c == name)
-                .ok_or_else(|| setup(format!("model `{}` has no sensor `{name}`", info.name)))
-        };
-        let driven = |name: &str| {
-            info.driven.iter().position(|c| c == name).ok_or_else(|| {
-                setup(format!(
-                    "model `{}` has no driven coordinate `{name}`",
-                    info.name
-                ))
-            })
-        };
         if !(settings.speed.is_finite() && settings.speed > 0.0) {
             return Err(setup(format!(
                 "the speed must be positive, got {} m/s",
                 settings.speed
             )));
         }
-        let mut frames = Vec::new();
-        for f in &layout.track_frames {
-            frames.push(DrivenFrame {
-                x: driven(f.x)?,
-                y: driven(f.y)?,
-                heading: driven(f.heading)?,
-                ahead_of_a: f.ahead_of_a.map(param).transpose()?.unwrap_or(0.0),
-            });
-        }
-        let mut wheels = Vec::new();
-        for w in &layout.wheels {
-            let radius = param(w.radius_parameter)?;
-            let tread = TreadWheel {
-                sensor: sensor(w.sensor)?,
-                side: w.side,
-                radius,
-                lead: 0.0, // set by `place`
-            };
-            let geometry = WheelGeometry {
-                rolling_radius: radius,
-                side: w.side,
-                flange: settings.flange,
-                groove: settings.groove,
-            };
-            let shape = TreadShape::new(&settings.contact, &geometry, &settings.track)
-                .map_err(|e| setup(format!("wheel {}: {e}", w.name)))?;
-            wheels.push(Wheel {
-                layout: *w,
-                tread,
-                geometry,
-                shape,
-                spin: coordinate(w.spin)?,
-            });
-        }
+        let info = model.info().clone();
+        let params = parameter_values(&info, &settings.parameters)?;
+        let names = ModelNames {
+            info: &info,
+            params: &params,
+        };
+        let frames = layout
+            .track_frames
+            .iter()
+            .map(|f| {
+                Ok(DrivenFrame {
+                    x: names.driven(f.x)?,
+                    y: names.driven(f.y)?,
+                    heading: names.driven(f.heading)?,
+                    ahead_of_a: f
+                        .ahead_of_a
+                        .map(|p| names.parameter(p))
+                        .transpose()?
+                        .unwrap_or(0.0),
+                })
+            })
+            .collect::<Result<_, VehicleError>>()?;
+        let (wheels, treads) = build_wheels(layout, &names, &settings)?;
         let bodies = layout
             .bodies
             .iter()
             .map(|b| {
                 Ok(ReportedBody {
                     layout: *b,
-                    sensor: sensor(b.sensor)?,
+                    sensor: names.sensor(b.sensor)?,
                 })
             })
             .collect::<Result<_, VehicleError>>()?;
         let static_load = StaticLoad {
-            frame_vertical: coordinate(layout.frame_vertical)?,
-            coach_pitch: coordinate(layout.coach_pitch)?,
-            point_a: sensor(layout.point_a)?,
-            point_b: sensor(layout.point_b)?,
+            frame_vertical: names.coordinate(layout.frame_vertical)?,
+            coach_pitch: names.coordinate(layout.coach_pitch)?,
+            point_a: names.sensor(layout.point_a)?,
+            point_b: names.sensor(layout.point_b)?,
         };
+        let track_joints = settings.track.segments()[1..]
+            .iter()
+            .map(|seg| seg.start_s)
+            .collect();
         let tread = TreadConstraints {
             track: settings.track,
             drive: TrackDrive {
@@ -348,12 +313,8 @@ impl Vehicle {
                 speed: settings.speed,
                 start_s: 0.0,
             },
-            wheels: wheels.iter().map(|w| w.tread).collect(),
+            wheels: treads,
         };
-        let track_joints = tread.track.segments()[1..]
-            .iter()
-            .map(|seg| seg.start_s)
-            .collect();
         let mut vehicle = Vehicle {
             layout,
             model,
@@ -369,6 +330,11 @@ impl Vehicle {
         };
         vehicle.place(settings.front_wheels_at)?;
         Ok(vehicle)
+    }
+
+    /// The tread rows' data of the wheels, in the order of [`Vehicle::wheels`].
+    pub fn tread_wheels(&self) -> &[TreadWheel] {
+        &self.tread.wheels
     }
 
     pub fn model(&self) -> &dyn Dynamics {
@@ -414,27 +380,19 @@ impl Vehicle {
         let mut sensors = vec![SensorKinematics::new(n); info.sensors.len()];
         self.model.sensors(&x, &mut sensors);
         let mut lead = f64::NEG_INFINITY;
-        for w in &self.wheels {
-            let p = sensors[w.tread.sensor].position;
-            let crown = straight.rail_crown_offset(w.tread.side);
-            let misplaced = ((p[1] - crown).abs()).max((p[2] - w.tread.radius).abs());
+        for (w, tread) in self.wheels.iter().zip(&mut self.tread.wheels) {
+            let p = sensors[tread.sensor].position;
+            let crown = straight.rail_crown_offset(tread.side);
+            let misplaced = ((p[1] - crown).abs()).max((p[2] - tread.radius).abs());
             if misplaced.is_nan() || misplaced > WHEEL_PLACEMENT_TOLERANCE {
                 return Err(setup(format!(
                     "wheel {} of `{}` is not on its rail at the reference pose: centre at y = {:.4} m, z = {:.4} m, rail crown at y = {crown:.4} m, radius {:.4} m",
-                    w.layout.name, info.name, p[1], p[2], w.tread.radius
+                    w.layout.name, info.name, p[1], p[2], tread.radius
                 )));
             }
+            // On the straight reference track x is the arc length ahead of A.
+            tread.lead = p[0];
             lead = lead.max(p[0]);
-        }
-        // On the straight reference track x is the arc length ahead of A.
-        let leads: Vec<f64> = self
-            .wheels
-            .iter()
-            .map(|w| sensors[w.tread.sensor].position[0])
-            .collect();
-        for (i, l) in leads.into_iter().enumerate() {
-            self.wheels[i].tread.lead = l;
-            self.tread.wheels[i].lead = l;
         }
         self.tread.drive.start_s = front_wheels_at - lead;
         Ok(())
@@ -476,9 +434,11 @@ impl Vehicle {
             driven: vec![[0.0; 3]; info.driven.len()],
             driven_t: f64::NAN,
             sensors: vec![SensorKinematics::new(n); info.sensors.len()],
-            flange_loads: vec![0.0; n],
+            faces: FaceState {
+                gap_references: vec![[None; 2]; self.wheels.len()],
+                loads: vec![0.0; n],
+            },
             extra: vec![0.0; n],
-            gap_references: vec![[None; 2]; self.wheels.len()],
             wheels: Vec::with_capacity(self.wheels.len()),
             qdd: vec![0.0; n],
             stats: VehicleStats::default(),
@@ -618,9 +578,8 @@ impl Vehicle {
             qd,
             driven,
             sensors,
-            flange_loads,
+            faces,
             extra,
-            gap_references,
             wheels,
             qdd,
             stats,
@@ -643,7 +602,6 @@ impl Vehicle {
                     .for_each(|(s, d)| s.clone_from(d)),
                 None => self.model.sensors(&x, sensors),
             }
-            let faces = (gap_references.as_mut_slice(), flange_loads.as_mut_slice());
             self.contact_state(t, sensors, wheels, faces, tread_cache)?;
             if !with_loop {
                 return Ok(());
@@ -655,7 +613,7 @@ impl Vehicle {
                 t,
                 sensors,
                 wheels,
-                flange_loads,
+                &faces.loads,
                 extra,
                 qdd,
                 stats,
@@ -682,8 +640,9 @@ impl Vehicle {
         let mut residual = f64::INFINITY;
         for iteration in 0..MAX_LOOP_ITERATIONS {
             extra.copy_from_slice(flange_loads);
-            for (w, eval) in self.wheels.iter().zip(wheels.iter_mut()) {
-                self.apply_tread_load(w, eval, &sensors[w.tread.sensor], extra);
+            let treads = self.tread.wheels.iter();
+            for ((w, tread), eval) in self.wheels.iter().zip(treads).zip(wheels.iter_mut()) {
+                self.apply_tread_load(w, eval, &sensors[tread.sensor], extra);
             }
             let reduced = if iteration == 0 {
                 reducer.accelerations_with(sys, x, extra)?
@@ -720,20 +679,20 @@ impl Vehicle {
     }
 
     /// Kinematics, flange and groove contact of every wheel (none of them depends on the
-    /// normal forces); their generalised forces into `flange_loads`. Keeps each wheel's last
+    /// normal forces); their generalised forces into `faces.loads`. Keeps each wheel's last
     /// normal force as the loop's starting value.
     fn contact_state(
         &self,
         t: f64,
         sensors: &[SensorKinematics],
         wheels: &mut Vec<WheelEval>,
-        (gap_references, flange_loads): (&mut [[Option<GapReference>; 2]], &mut [f64]),
+        faces: &mut FaceState,
         cache: &RefCell<TreadCache>,
     ) -> Result<(), VehicleError> {
-        flange_loads.fill(0.0);
+        faces.loads.fill(0.0);
         let fresh = wheels.len() != self.wheels.len();
-        for (i, w) in self.wheels.iter().enumerate() {
-            let sensor = &sensors[w.tread.sensor];
+        for (i, (w, tread)) in self.wheels.iter().zip(&self.tread.wheels).enumerate() {
+            let sensor = &sensors[tread.sensor];
             let state = WheelState::from_arrays(
                 sensor.position,
                 sensor.rotation,
@@ -743,7 +702,7 @@ impl Vehicle {
             let geometry = cache.borrow_mut().geometry(&self.tread, i, sensor, t);
             let kinematics = tread_kinematics_at(&state, &geometry);
             let pose = PoseOnTrack::new(&state, &self.track().frame(kinematics.s));
-            let references = &mut gap_references[i];
+            let references = &mut faces.gap_references[i];
             // Exactly only where the gap may be closing (contact/gap_bound.rs).
             let mut face = |face: FlangeFace, groove: &GrooveParameters| {
                 let reference = &mut references[face as usize];
@@ -753,9 +712,9 @@ impl Vehicle {
                 let contact = flange_contact_near(
                     &state,
                     kinematics.s,
-                    w.tread.radius,
+                    tread.radius,
                     self.track(),
-                    w.tread.side,
+                    tread.side,
                     face,
                     &w.geometry.flange,
                     groove,
@@ -788,7 +747,7 @@ impl Vehicle {
                     c.point.into(),
                     c.force.into(),
                     [0.0; 3],
-                    flange_loads,
+                    &mut faces.loads,
                 );
             }
             let load = if fresh { 0.0 } else { wheels[i].normal_force };
@@ -876,8 +835,8 @@ impl Vehicle {
     pub fn rolling_state(&self) -> Vec<f64> {
         let n = self.nq();
         let mut y = vec![0.0; 2 * n];
-        for w in &self.wheels {
-            y[n + w.spin] = self.drive().speed / w.tread.radius;
+        for (w, tread) in self.wheels.iter().zip(&self.tread.wheels) {
+            y[n + w.spin] = self.drive().speed / tread.radius;
         }
         y
     }
@@ -903,6 +862,73 @@ impl VehicleWorkspace {
 
 fn setup(what: String) -> VehicleError {
     VehicleError::Setup(what)
+}
+
+/// The model's names looked up: a name the layout gives that the model lacks is a setup error.
+struct ModelNames<'a> {
+    info: &'a ModelInfo,
+    /// The runtime parameters' values, in the model's order.
+    params: &'a [f64],
+}
+
+impl ModelNames<'_> {
+    fn find<'n>(
+        &self,
+        mut names: impl Iterator<Item = &'n String>,
+        name: &str,
+        what: &str,
+    ) -> Result<usize, VehicleError> {
+        names
+            .position(|n| n == name)
+            .ok_or_else(|| setup(format!("model `{}` has no {what} `{name}`", self.info.name)))
+    }
+    fn coordinate(&self, name: &str) -> Result<usize, VehicleError> {
+        self.find(self.info.coordinates.iter(), name, "coordinate")
+    }
+    fn sensor(&self, name: &str) -> Result<usize, VehicleError> {
+        self.find(self.info.sensors.iter(), name, "sensor")
+    }
+    fn driven(&self, name: &str) -> Result<usize, VehicleError> {
+        self.find(self.info.driven.iter(), name, "driven coordinate")
+    }
+    fn parameter(&self, name: &str) -> Result<f64, VehicleError> {
+        let names = self.info.parameters.iter().map(|p| &p.0);
+        Ok(self.params[self.find(names, name, "runtime parameter")?])
+    }
+}
+
+/// The wheels of `layout` and their tread rows' data (leads set by [`Vehicle::place`]).
+fn build_wheels(
+    layout: &VehicleLayout,
+    names: &ModelNames,
+    settings: &VehicleSettings,
+) -> Result<(Vec<Wheel>, Vec<TreadWheel>), VehicleError> {
+    let mut wheels = Vec::new();
+    let mut treads = Vec::new();
+    for w in &layout.wheels {
+        let radius = names.parameter(w.radius_parameter)?;
+        let geometry = WheelGeometry {
+            rolling_radius: radius,
+            side: w.side,
+            flange: settings.flange,
+            groove: settings.groove,
+        };
+        let shape = TreadShape::new(&settings.contact, &geometry, &settings.track)
+            .map_err(|e| setup(format!("wheel {}: {e}", w.name)))?;
+        treads.push(TreadWheel {
+            sensor: names.sensor(w.sensor)?,
+            side: w.side,
+            radius,
+            lead: 0.0,
+        });
+        wheels.push(Wheel {
+            layout: *w,
+            geometry,
+            shape,
+            spin: names.coordinate(w.spin)?,
+        });
+    }
+    Ok((wheels, treads))
 }
 
 /// The model's runtime parameter defaults with `overrides` applied; an unknown name or a

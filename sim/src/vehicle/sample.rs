@@ -200,7 +200,13 @@ pub const fn wheel_fields_of<const N: usize>(report: Report) -> [usize; N] {
 impl WheelSample {
     /// The contact forces: tread tangential (x, y) and normal, flange and groove normal (N).
     pub fn forces(&self) -> [f64; 5] {
-        [self.fx_tread, self.fy_tread, self.n_tread, self.n_flange, self.n_groove]
+        [
+            self.fx_tread,
+            self.fy_tread,
+            self.n_tread,
+            self.n_flange,
+            self.n_groove,
+        ]
     }
 
     /// `sum_j weights[j] * samples[j]` field by field, with Y/Q taken again from the combined
@@ -228,7 +234,7 @@ impl Vehicle {
             self.wheels
                 .iter()
                 .zip(&ws.wheels)
-                .map(|(w, e)| self.wheel_sample(w.tread.side, e)),
+                .map(|(w, e)| self.wheel_sample(w.geometry.side, e)),
         );
         self.poses_from(&ws.sensors, &mut out.bodies);
     }
@@ -332,8 +338,8 @@ pub fn body_pose(position: [f64; 3], r: &Matrix3<f64>, spins: bool) -> BodyPose 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::flange::{FLANGE_ANGLE, FlangeFace};
     use crate::contact::flange::nadal_limit;
+    use crate::contact::flange::{FLANGE_ANGLE, FlangeFace};
     use nalgebra::Rotation3;
 
     /// Every field distinct: a field the combination forgot would come out zero.

@@ -59,7 +59,7 @@ fn perturbed_state(v: &Vehicle, seed: u64, scale: f64) -> (Vec<f64>, Vec<f64>) {
     let q: Vec<f64> = (0..n).map(|_| scale * next()).collect();
     let mut qd: Vec<f64> = (0..n).map(|_| 10.0 * scale * next()).collect();
     for w in &v.wheels {
-        qd[w.spin] = (v.drive().speed / w.tread.radius) * (1.0 + 0.01 * next());
+        qd[w.spin] = (v.drive().speed / w.geometry.rolling_radius) * (1.0 + 0.01 * next());
     }
     (q, qd)
 }

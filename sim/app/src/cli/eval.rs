@@ -7,12 +7,12 @@
 //! reduced equations: `independent`, `dependent`, `M_reduced`, `Q_reduced`, `lambda`, `qdd`.
 use super::CliError;
 use super::models::ModelArg;
-use sim::constraints::{ConstrainedSystem, Reducer, ReducerOptions, TimeInputs};
 use codegen::{InterpretedModel, NumericModel};
 use model_api::ConstraintEval;
 use model_api::{Dynamics, Inputs, SensorKinematics};
 use serde::Deserialize;
 use serde_json::{Map, Value, json};
+use sim::constraints::{ConstrainedSystem, Reducer, ReducerOptions, TimeInputs};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;

@@ -20,7 +20,6 @@ pub struct GenerateArgs {
     pub force: bool,
 }
 
-
 pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
     if let Some(path) = &args.output {
         refuse_to_overwrite(&args.file, path, args.force)?;

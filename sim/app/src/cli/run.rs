@@ -4,12 +4,12 @@
 //! the summaries as JSON). The work is in `sim::scenario`, `sim::run`, `tram::output`,
 //! `tram::plots`.
 use super::CliError;
+use super::ScenarioFlags;
 use super::report::comparison_table;
 use crate::output::{ResultFiles, summary_json};
-use sim::run::RunStatus;
-use super::ScenarioFlags;
-use sim::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use sim::run::RunStatus;
+use sim::scenario::Scenario;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 

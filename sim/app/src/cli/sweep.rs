@@ -127,7 +127,11 @@ fn sweep(args: &SweepRunArgs) -> Result<(), CliError> {
 
 /// The sweep the flags define.
 fn flag_definition(args: &SweepRunArgs) -> SweepDefinition {
-    SweepDefinition::grid(args.model.clone(), args.grid.clone(), args.scenario.request(Vec::new()))
+    SweepDefinition::grid(
+        args.model.clone(),
+        args.grid.clone(),
+        args.scenario.request(Vec::new()),
+    )
 }
 
 fn run_and_report(

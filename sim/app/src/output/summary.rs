@@ -4,9 +4,9 @@
 //! lateral force and per axle the track-shifting force against Prud'homme's limit.
 
 use super::field::{EVALUATION_LENGTH, SlidingMean, Window, nadal_limit, prudhomme_limit};
+use serde_json::{Map, Value, json};
 use sim::track::Side;
 use sim::vehicle::{Report, Sample, WHEEL_FIELDS, WheelSample, wheel_fields_of};
-use serde_json::{Map, Value, json};
 
 /// The positions in `WHEEL_FIELDS` of the per-wheel quantities the summary reports a peak
 /// and a steady value of.
@@ -104,7 +104,7 @@ impl SummarySetup {
             wheels: vehicle
                 .wheels
                 .iter()
-                .map(|w| (w.layout.name, w.layout.side, w.tread.radius))
+                .map(|w| (w.layout.name, w.layout.side, w.geometry.rolling_radius))
                 .collect(),
         }
     }

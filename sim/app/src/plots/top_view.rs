@@ -12,13 +12,13 @@ use super::PlotError;
 use super::chart::{GREY, LIMIT_RED, LegendEntry, TEXT_SIZE, draw_header, header_height, text};
 use super::data::ResultFolder;
 use super::figures::{WHEEL_GRID, bogie_colour, bogie_label, scenario_words};
-use sim::contact::flange::{FLANGE_CLEARANCE, FLANGE_THICKNESS, GROOVE_CLEARANCE};
-use sim::scenario::{Scenario, ScenarioRequest};
-use sim::track::{GAUGE_FACE_TO_CROWN, STANDARD_GAUGE, Track};
 use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+use sim::contact::flange::{FLANGE_CLEARANCE, FLANGE_THICKNESS, GROOVE_CLEARANCE};
+use sim::scenario::{Scenario, ScenarioRequest};
+use sim::track::{GAUGE_FACE_TO_CROWN, STANDARD_GAUGE, Track};
 
 /// Lateral departures from the nominal layout are drawn this many times their size.
 pub const MAGNIFICATION: f64 = 10.0;

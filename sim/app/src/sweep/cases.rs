@@ -1,8 +1,8 @@
 //! The case list of a sweep: the models times the Cartesian product of the grid axes, each case
 //! resolved to a checked [`Scenario`] before anything runs; and the shards that partition it.
 
-use sim::scenario::{Problem, Scenario, ScenarioRequest};
 use serde::{Deserialize, Serialize};
+use sim::scenario::{Problem, Scenario, ScenarioRequest};
 use std::fmt;
 
 /// Grid names that set a field of the scenario request (the others go through `--set`:
@@ -294,7 +294,10 @@ impl SweepPlan {
         definition.models = models.models.iter().map(|l| l.model.to_string()).collect();
         let problems = definition.problems();
         if !problems.is_empty() {
-            return Err(PlanProblems::of(None, problems.into_iter().map(Trouble::Definition)));
+            return Err(PlanProblems::of(
+                None,
+                problems.into_iter().map(Trouble::Definition),
+            ));
         }
         let count = definition.case_count();
         let columns = definition.columns();

@@ -9,12 +9,12 @@ use super::cases::{
     BaseSettings, CaseList, GridAxis, MAX_CASES, REQUEST_FIELDS, SweepDefinition, SweepPlan,
 };
 use super::sample::{SampleMethod, sample};
-use sim::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
 use model_spec::diagnostic::{Diagnostic, Diagnostics, hint, position};
-use serde::Deserialize;
 use model_spec::literal::{self, FromLiteral, Literal};
+use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess};
 use serde_spanned::Spanned;
+use sim::scenario::{SCENARIO_PARAMETERS, Scenario, ScenarioRequest};
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -109,7 +109,10 @@ impl FromLiteral for Models {
     fn from_literal<E: de::Error>(l: Literal) -> Result<Models, E> {
         match l {
             Literal::Text(v) => Ok(Models(v.split(',').map(|m| m.trim().to_string()).collect())),
-            number => Err(de::Error::invalid_type(number.unexpected(), &Self::EXPECTING)),
+            number => Err(de::Error::invalid_type(
+                number.unexpected(),
+                &Self::EXPECTING,
+            )),
         }
     }
     fn from_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> Result<Models, A::Error> {
@@ -741,10 +744,7 @@ tread_friction = [0.2, 0.45]
         );
         assert!(e.contains("not in this combination"), "{e}");
         let e = error("models = [\"bw\", \"tgv\"]\n");
-        assert!(
-            e.contains("error: model tgv: not a bogie model"),
-            "{e}"
-        );
+        assert!(e.contains("error: model tgv: not a bogie model"), "{e}");
         let e = error("[grid]\nk_sec_lat = [1e6, \"soft\"]\n");
         assert!(
             e.contains("test.toml:2:19: error: k_sec_lat: `soft` is not a number"),

@@ -14,9 +14,8 @@ pub mod sample;
 mod store;
 
 pub use cases::{
-    MAX_CASES,
-    BaseSettings, Case, CaseList, GridAxis, PlanProblem, PlanProblems, Shard, SweepDefinition,
-    SweepPlan, Trouble,
+    BaseSettings, Case, CaseList, GridAxis, MAX_CASES, PlanProblem, PlanProblems, Shard,
+    SweepDefinition, SweepPlan, Trouble,
 };
 pub use row::{CaseOutcome, TIMING_COLUMNS, WHEELS, figure_columns, header, row, split};
 pub use runner::{SweepOptions, SweepOutcome, SweepProgress, run_case, run_sweep};

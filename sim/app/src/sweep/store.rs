@@ -427,8 +427,14 @@ mod tests {
         assert!(e.contains("is one of the folders to merge"), "{e}");
         // Another sweep is named by what differs.
         let other = dir("merge-other");
-        SummaryFile::open(&other, &definition("6,7"), None).unwrap().finish().unwrap();
+        SummaryFile::open(&other, &definition("6,7"), None)
+            .unwrap()
+            .finish()
+            .unwrap();
         let e = merge(&[c, other], &dir("merge-out-2")).unwrap_err();
-        assert!(e.contains("hold different sweeps (their grid axes differ)"), "{e}");
+        assert!(
+            e.contains("hold different sweeps (their grid axes differ)"),
+            "{e}"
+        );
     }
 }
