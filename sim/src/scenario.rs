@@ -65,18 +65,10 @@ impl Integration {
         }
     }
     pub fn bdf(&self) -> Bdf {
-        Bdf {
-            rtol: self.rtol,
-            atol: self.atol,
-            ..Bdf::default()
-        }
+        Bdf::with_tolerances(self.rtol, self.atol)
     }
     pub fn dopri5(&self) -> Dopri5 {
-        Dopri5 {
-            rtol: self.rtol,
-            atol: self.atol,
-            ..Dopri5::default()
-        }
+        Dopri5::with_tolerances(self.rtol, self.atol)
     }
 }
 /// Smallest curve radius accepted (m): the track projection needs points closer to the centre

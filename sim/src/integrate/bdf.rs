@@ -27,7 +27,10 @@
 //! converge there) rejects the step like a Newton failure: the step is retried shorter, and the
 //! failure is an error only below `h_min`.
 
-use super::{IntegrateError, Integrator, OdeSystem, Stats};
+use super::{
+    IntegrateError, Integrator, OdeSystem, Stats, StepControl, StepState, Stepper,
+    integrate_in_pieces,
+};
 use crate::constraints::dense;
 
 const MAX_ORDER: usize = 5;
@@ -50,8 +53,9 @@ const NEWTON_TOLERANCE: f64 = 0.05;
 /// and kept through steady curving, by 0.1 to 0.4. The rule is gentler than Hairer's RADAU5,
 /// which forms a new one whenever the rate exceeds 1e-3.)
 const JACOBIAN_REFRESH_RATE: f64 = 0.1;
-const MIN_FACTOR: f64 = 0.2;
-const MAX_FACTOR: f64 = 10.0;
+/// A step whose Newton iteration failed with a fresh Jacobian (or whose trial point failed) is
+/// retried at this fraction of its size (as SciPy's BDF).
+const NEWTON_FAILURE_FACTOR: f64 = 0.5;
 /// A step ends this long before a jump of f ([`OdeSystem::next_discontinuity`]): f must take
 /// its values from before the jump up to this before it, and from after it this after it.
 pub const JUMP_MARGIN: f64 = 1e-9;
@@ -73,32 +77,14 @@ fn error_constant(k: usize) -> f64 {
     KAPPA[k] * gamma(k) + 1.0 / (k as f64 + 1.0)
 }
 
-/// The BDF integrator's settings. The error test per component is
-/// `|err_i| <= atol w_i + rtol * |y_i|` in the root-mean-square norm, w the system's
-/// [`OdeSystem::absolute_tolerance_weights`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The BDF integrator. The error test per component is `|err_i| <= atol w_i + rtol * |y_i|`
+/// in the root-mean-square norm, w the system's [`OdeSystem::absolute_tolerance_weights`].
+/// [`Integrator::integrate`] steps past its end time and interpolates there (the interpolant is
+/// the method's own polynomial), and a call that starts where the last ended continues its
+/// history.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Bdf {
-    pub rtol: f64,
-    pub atol: f64,
-    /// Accepted plus rejected steps allowed in one `integrate` call.
-    pub max_steps: usize,
-    pub h_min: f64,
-    pub h_max: f64,
-    /// First step; `None` picks one from the derivative's size.
-    pub h_init: Option<f64>,
-}
-
-impl Default for Bdf {
-    fn default() -> Self {
-        Bdf {
-            rtol: 1e-6,
-            atol: 1e-9,
-            max_steps: 200_000,
-            h_min: 1e-12,
-            h_max: f64::INFINITY,
-            h_init: None,
-        }
-    }
+    pub control: StepControl,
 }
 
 /// The state of a BDF integration: history, Jacobian, factors, buffers, counters. Sized once.
@@ -148,7 +134,8 @@ pub struct BdfWorkspace {
     /// What the last `integrate` call returned, so that the next one can continue the history.
     t_out: f64,
     y_out: Vec<f64>,
-    pub stats: Stats,
+    steps_at_start: usize,
+    stats: Stats,
 }
 
 impl BdfWorkspace {
@@ -206,22 +193,23 @@ impl BdfWorkspace {
         self.lu_valid = false;
     }
 
-    /// Time reached by the last accepted step.
-    pub fn t(&self) -> f64 {
-        self.t
-    }
-    pub fn order(&self) -> usize {
-        self.order
-    }
-    pub fn step_size(&self) -> f64 {
-        self.h
-    }
     fn row(&self, i: usize) -> &[f64] {
         &self.d[i * self.n..(i + 1) * self.n]
     }
+}
 
-    /// The solution at `t` (within the last step) from the interpolating polynomial.
-    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+impl StepState for BdfWorkspace {
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn order(&self) -> usize {
+        self.order
+    }
+    fn step_size(&self) -> f64 {
+        self.h
+    }
+    /// The interpolating polynomial of the history.
+    fn interpolate(&self, t: f64, out: &mut [f64]) {
         out.copy_from_slice(self.row(0));
         let mut p = 1.0;
         for j in 1..=self.order {
@@ -231,6 +219,9 @@ impl BdfWorkspace {
                 *o += dj * p;
             }
         }
+    }
+    fn stats(&self) -> &Stats {
+        &self.stats
     }
 }
 
@@ -283,68 +274,21 @@ fn rms_scaled(v: &[f64], scale: &[f64]) -> f64 {
 }
 
 impl Bdf {
-    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        Bdf {
-            rtol,
-            atol,
-            ..Default::default()
-        }
+    pub fn new(control: StepControl) -> Self {
+        Bdf { control }
     }
-
-    fn check(&self) -> Result<(), String> {
-        let positive = |x: f64| x.is_finite() && x > 0.0;
-        if positive(self.rtol)
-            && self.atol.is_finite()
-            && self.atol >= 0.0
-            && self.max_steps > 0
-            && positive(self.h_min)
-            && self.h_max > self.h_min
-            && self.h_init.is_none_or(positive)
-        {
-            Ok(())
-        } else {
-            Err(format!("BDF options out of range: {self:?}"))
-        }
+    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
+        Self::new(StepControl::with_tolerances(rtol, atol))
     }
 
     fn newton_tolerance(&self) -> f64 {
-        (10.0 * f64::EPSILON / self.rtol).max(NEWTON_TOLERANCE)
+        (10.0 * f64::EPSILON / self.control.rtol).max(NEWTON_TOLERANCE)
     }
 
-    /// Starts the history at (t0, y0): first order, the first step from the derivative.
-    pub fn start<S: OdeSystem + ?Sized>(
-        &self,
-        sys: &mut S,
-        t0: f64,
-        y0: &[f64],
-        ws: &mut BdfWorkspace,
-    ) -> Result<(), IntegrateError<S::Error>> {
-        self.check()
-            .map_err(|what| IntegrateError::InvalidInput { what })?;
-        let n = ws.n;
-        ws.t = t0;
-        ws.d.iter_mut().for_each(|v| *v = 0.0);
-        ws.d[..n].copy_from_slice(y0);
-        rhs(sys, t0, y0, &mut ws.f0, &mut ws.stats)?;
-        ws.atol_weights.fill(1.0);
-        sys.absolute_tolerance_weights(&mut ws.atol_weights);
-        let h = self
-            .h_init
-            .unwrap_or_else(|| self.initial_step(y0, &ws.f0, &ws.atol_weights));
-        ws.h = h.clamp(self.h_min, self.h_max);
-        ws.first_order_history();
-        self.jacobian(sys, t0, ws)?;
-        let events = sys.event_count();
-        for v in [&mut ws.g_old, &mut ws.g_new, &mut ws.g_scratch] {
-            v.resize(events, 0.0);
-        }
-        if events > 0 {
-            sys.events(t0, y0, &mut ws.g_old)
-                .map_err(|source| IntegrateError::System { t: t0, source })?;
-        }
-        ws.restart_pending = false;
-        ws.started = true;
-        Ok(())
+    /// Step-size safety factor, smaller after a hard Newton iteration (Shampine-Reichelt).
+    fn safety(&self, iterations: usize) -> f64 {
+        let m = NEWTON_MAX_ITERATIONS as f64;
+        self.control.safety * (2.0 * m + 1.0) / (2.0 * m + iterations as f64)
     }
 
     /// A first step whose explicit-Euler change is about 1 % of the tolerance scale.
@@ -352,7 +296,7 @@ impl Bdf {
         let scale: Vec<f64> = y
             .iter()
             .zip(weights)
-            .map(|(v, w)| self.atol * w + self.rtol * v.abs())
+            .map(|(v, w)| self.control.atol * w + self.control.rtol * v.abs())
             .collect();
         let (d0, d1) = (rms_scaled(y, &scale), rms_scaled(f, &scale));
         let h = if d0 < 1e-5 || d1 < 1e-5 {
@@ -399,57 +343,6 @@ impl Bdf {
         ws.refresh_jacobian = false;
         ws.lu_valid = false;
         Ok(())
-    }
-
-    /// One accepted step (retrying shorter after a failed Newton iteration, a failed trial point
-    /// or a failed error test). With event functions, a step that crosses an onset is taken
-    /// again to end just past it (module documentation).
-    pub fn step<S: OdeSystem + ?Sized>(
-        &self,
-        sys: &mut S,
-        ws: &mut BdfWorkspace,
-    ) -> Result<(), IntegrateError<S::Error>> {
-        if ws.restart_pending {
-            self.restart(sys, ws)?;
-        }
-        if sys.event_count() == 0 {
-            return self.advance(sys, ws);
-        }
-        ws.saved_d.copy_from_slice(&ws.d);
-        let saved = (ws.t, ws.h, ws.order, ws.equal_steps);
-        let mut retaken = false;
-        loop {
-            self.advance(sys, ws)?;
-            let (t_old, t_new) = (saved.0, ws.t);
-            let onset = self.locate_onset(sys, ws, t_old, t_new)?;
-            match onset {
-                // An onset inside the step, not yet at its end: take it again to end just past
-                // the onset, so that the contact closes at the start of the next step.
-                Some(t_event) if !retaken && t_new - t_event > EVENT_TIME_TOLERANCE => {
-                    let target = (t_event + 0.5 * EVENT_TIME_TOLERANCE).min(t_new);
-                    ws.d.copy_from_slice(&ws.saved_d);
-                    (ws.t, ws.h, ws.order, ws.equal_steps) = saved;
-                    let factor = (target - ws.t) / ws.h;
-                    ws.h *= factor;
-                    change_differences(ws, factor);
-                    ws.equal_steps = 0;
-                    ws.lu_valid = false;
-                    ws.stats.rejected += 1;
-                    retaken = true;
-                }
-                // The step stands: the event functions at its end, just evaluated by
-                // `locate_onset`, are the next step's starting values.
-                Some(_) => {
-                    ws.stats.events += 1;
-                    ws.g_old.copy_from_slice(&ws.g_new);
-                    return Ok(());
-                }
-                None => {
-                    ws.g_old.copy_from_slice(&ws.g_new);
-                    return Ok(());
-                }
-            }
-        }
     }
 
     /// The earliest onset in (t_old, t_new] of an event function that was positive at t_old and
@@ -509,22 +402,22 @@ impl Bdf {
         sys: &mut S,
         ws: &mut BdfWorkspace,
     ) -> Result<(), IntegrateError<S::Error>> {
-        let n = ws.n;
+        let (n, c) = (ws.n, &self.control);
         let tol = self.newton_tolerance();
         if ws.refresh_jacobian {
             let t = ws.t;
             self.jacobian(sys, t, ws)?;
         }
         loop {
-            if ws.stats.accepted + ws.stats.rejected >= self.max_steps {
+            if c.steps_exhausted(&ws.stats, ws.steps_at_start) {
                 return Err(IntegrateError::MaxSteps {
                     t: ws.t,
-                    steps: self.max_steps,
+                    steps: c.max_steps,
                 });
             }
-            if ws.h > self.h_max {
-                let factor = self.h_max / ws.h;
-                ws.h = self.h_max;
+            if ws.h > c.h_max {
+                let factor = c.h_max / ws.h;
+                ws.h = c.h_max;
                 change_differences(ws, factor);
                 ws.lu_valid = false;
             }
@@ -538,21 +431,21 @@ impl Bdf {
                 change_differences(ws, factor);
                 ws.lu_valid = false;
             }
-            if ws.h < self.h_min {
+            if ws.h < c.h_min {
                 return Err(IntegrateError::StepTooSmall { t: ws.t, h: ws.h });
             }
             let t_new = if lands_on_jump { jump } else { ws.t + ws.h };
             let order = ws.order;
-            for c in 0..n {
-                ws.y_predict[c] = (0..=order).map(|j| ws.d[j * n + c]).sum();
-                ws.scale[c] = self.atol * ws.atol_weights[c] + self.rtol * ws.y_predict[c].abs();
-                ws.psi[c] =
-                    (1..=order).map(|j| gamma(j) * ws.d[j * n + c]).sum::<f64>() / alpha(order);
+            for i in 0..n {
+                ws.y_predict[i] = (0..=order).map(|j| ws.d[j * n + i]).sum();
+                ws.scale[i] = c.atol * ws.atol_weights[i] + c.rtol * ws.y_predict[i].abs();
+                ws.psi[i] =
+                    (1..=order).map(|j| gamma(j) * ws.d[j * n + i]).sum::<f64>() / alpha(order);
             }
-            let c = ws.h / alpha(order);
+            let h_alpha = ws.h / alpha(order);
             if !ws.lu_valid {
                 ws.stats.lu_factorisations += 1;
-                if ws.factor_iteration_matrix(c).is_err() {
+                if ws.factor_iteration_matrix(h_alpha).is_err() {
                     return Err(IntegrateError::InvalidInput {
                         what: format!("singular iteration matrix I - h J / alpha at t = {}", ws.t),
                     });
@@ -560,7 +453,7 @@ impl Bdf {
                 ws.lu_valid = true;
                 ws.contraction = None;
             }
-            match self.newton(sys, t_new, c, tol, ws) {
+            match self.newton(sys, t_new, h_alpha, tol, ws) {
                 Newton::Converged { iterations, rate } => {
                     if self.accept_or_shrink(ws, iterations) {
                         ws.t = t_new;
@@ -583,8 +476,8 @@ impl Bdf {
                 }
                 Newton::Diverged | Newton::TrialFailed => {
                     ws.stats.rejected += 1;
-                    ws.h *= 0.5;
-                    change_differences(ws, 0.5);
+                    ws.h *= NEWTON_FAILURE_FACTOR;
+                    change_differences(ws, NEWTON_FAILURE_FACTOR);
                     ws.equal_steps = 0;
                     ws.lu_valid = false;
                 }
@@ -674,17 +567,18 @@ impl Bdf {
 
     /// The error test: `true` to accept; otherwise the step is shortened for a retry.
     fn accept_or_shrink(&self, ws: &mut BdfWorkspace, iterations: usize) -> bool {
-        let n = ws.n;
-        for c in 0..n {
-            ws.scale[c] = self.atol * ws.atol_weights[c] + self.rtol * ws.y[c].abs();
-            ws.dy[c] = error_constant(ws.order) * ws.correction[c];
+        let (n, c) = (ws.n, &self.control);
+        for i in 0..n {
+            ws.scale[i] = c.atol * ws.atol_weights[i] + c.rtol * ws.y[i].abs();
+            ws.dy[i] = error_constant(ws.order) * ws.correction[i];
         }
         let error = rms_scaled(&ws.dy, &ws.scale);
         if error <= 1.0 {
             return true;
         }
-        let factor =
-            MIN_FACTOR.max(safety(iterations) * error.powf(-1.0 / (ws.order as f64 + 1.0)));
+        let factor = c
+            .min_factor
+            .max(self.safety(iterations) * error.powf(-1.0 / (ws.order as f64 + 1.0)));
         ws.stats.rejected += 1;
         ws.h *= factor;
         change_differences(ws, factor);
@@ -745,18 +639,15 @@ impl Bdf {
             .enumerate()
             .fold((1, &candidates[1]), |b, c| if c.1 > b.1 { c } else { b });
         ws.order = (order + best).saturating_sub(1).clamp(1, MAX_ORDER);
-        let factor = MAX_FACTOR.min(safety(iterations) * factor);
+        let factor = self
+            .control
+            .max_factor
+            .min(self.safety(iterations) * factor);
         ws.h *= factor;
         change_differences(ws, factor);
         ws.equal_steps = 0;
         ws.lu_valid = false;
     }
-}
-
-/// Step-size safety factor, smaller after a hard Newton iteration (Shampine-Reichelt).
-fn safety(iterations: usize) -> f64 {
-    let m = NEWTON_MAX_ITERATIONS as f64;
-    0.9 * (2.0 * m + 1.0) / (2.0 * m + iterations as f64)
 }
 
 enum Newton {
@@ -819,14 +710,11 @@ impl Integrator for Bdf {
             saved_d: vec![0.0; (MAX_ORDER + 3) * n],
             t_out: f64::NAN,
             y_out: vec![0.0; n],
+            steps_at_start: 0,
             stats: Stats::default(),
         }
     }
 
-    /// Integrates to `t1` and interpolates there: the internal steps run past `t1` freely, and a
-    /// following call from `t1` with the `y` returned continues the same history (any other
-    /// start begins a new one). The `after_step` hook is not called: a multistep history would
-    /// not survive a change of `y` between steps.
     fn integrate<S: OdeSystem + ?Sized>(
         &self,
         sys: &mut S,
@@ -835,27 +723,122 @@ impl Integrator for Bdf {
         y: &mut [f64],
         ws: &mut BdfWorkspace,
     ) -> Result<Stats, IntegrateError<S::Error>> {
-        if y.len() != ws.n || sys.dim() != ws.n || t1.is_nan() || t0.is_nan() || t1 < t0 {
-            return Err(IntegrateError::InvalidInput {
-                what: format!(
-                    "BDF: state of {} for a workspace of {} and a system of {}, from {t0} to {t1}",
-                    y.len(),
-                    ws.n,
-                    sys.dim()
-                ),
-            });
+        integrate_in_pieces(self, sys, t0, t1, y, ws)
+    }
+}
+
+impl Stepper for Bdf {
+    /// Starts the history at (t0, y0): first order, the first step from the derivative.
+    fn start<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        y0: &[f64],
+        ws: &mut BdfWorkspace,
+    ) -> Result<(), IntegrateError<S::Error>> {
+        let c = &self.control;
+        c.check_start("BDF", sys.dim(), y0.len(), ws.n)?;
+        let n = ws.n;
+        ws.steps_at_start = ws.stats.accepted + ws.stats.rejected;
+        ws.t = t0;
+        ws.d.iter_mut().for_each(|v| *v = 0.0);
+        ws.d[..n].copy_from_slice(y0);
+        rhs(sys, t0, y0, &mut ws.f0, &mut ws.stats)?;
+        ws.atol_weights.fill(1.0);
+        sys.absolute_tolerance_weights(&mut ws.atol_weights);
+        let h = c
+            .h_init
+            .unwrap_or_else(|| self.initial_step(y0, &ws.f0, &ws.atol_weights));
+        ws.h = h.clamp(c.h_min, c.h_max);
+        ws.first_order_history();
+        self.jacobian(sys, t0, ws)?;
+        let events = sys.event_count();
+        for v in [&mut ws.g_old, &mut ws.g_new, &mut ws.g_scratch] {
+            v.resize(events, 0.0);
         }
-        let before = ws.stats;
+        if events > 0 {
+            sys.events(t0, y0, &mut ws.g_old)
+                .map_err(|source| IntegrateError::System { t: t0, source })?;
+        }
+        ws.restart_pending = false;
+        ws.started = true;
+        Ok(())
+    }
+
+    /// One accepted step (retrying shorter after a failed Newton iteration, a failed trial point
+    /// or a failed error test). With event functions, a step that crosses an onset is taken
+    /// again to end just past it (module documentation).
+    fn step<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        ws: &mut BdfWorkspace,
+    ) -> Result<(), IntegrateError<S::Error>> {
+        if ws.restart_pending {
+            self.restart(sys, ws)?;
+        }
+        if sys.event_count() == 0 {
+            return self.advance(sys, ws);
+        }
+        ws.saved_d.copy_from_slice(&ws.d);
+        let saved = (ws.t, ws.h, ws.order, ws.equal_steps);
+        let mut retaken = false;
+        loop {
+            self.advance(sys, ws)?;
+            let (t_old, t_new) = (saved.0, ws.t);
+            let onset = self.locate_onset(sys, ws, t_old, t_new)?;
+            match onset {
+                // An onset inside the step, not yet at its end: take it again to end just past
+                // the onset, so that the contact closes at the start of the next step.
+                Some(t_event) if !retaken && t_new - t_event > EVENT_TIME_TOLERANCE => {
+                    let target = (t_event + 0.5 * EVENT_TIME_TOLERANCE).min(t_new);
+                    ws.d.copy_from_slice(&ws.saved_d);
+                    (ws.t, ws.h, ws.order, ws.equal_steps) = saved;
+                    let factor = (target - ws.t) / ws.h;
+                    ws.h *= factor;
+                    change_differences(ws, factor);
+                    ws.equal_steps = 0;
+                    ws.lu_valid = false;
+                    ws.stats.rejected += 1;
+                    retaken = true;
+                }
+                // The step stands: the event functions at its end, just evaluated by
+                // `locate_onset`, are the next step's starting values.
+                Some(_) => {
+                    ws.stats.events += 1;
+                    ws.g_old.copy_from_slice(&ws.g_new);
+                    return Ok(());
+                }
+                None => {
+                    ws.g_old.copy_from_slice(&ws.g_new);
+                    return Ok(());
+                }
+            }
+        }
+    }
+
+    /// Continues the history if the last piece ended at (t0, y) (the internal steps ran past
+    /// it freely), else starts a new one. The `after_step` hook is not called: a multistep
+    /// history would not survive a change of `y` between steps.
+    fn resume<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        _t1: f64,
+        y: &[f64],
+        ws: &mut BdfWorkspace,
+    ) -> Result<(), IntegrateError<S::Error>> {
         let continues = ws.started && ws.t_out == t0 && ws.y_out == y && ws.t >= t0;
-        if !continues {
-            self.start(sys, t0, y, ws)?;
+        if continues {
+            Ok(())
+        } else {
+            self.start(sys, t0, y, ws)
         }
-        while ws.t < t1 {
-            self.step(sys, ws)?;
-        }
+    }
+
+    /// The interpolant at t1, remembered so that a piece from there continues the history.
+    fn finish(&self, ws: &mut BdfWorkspace, t1: f64, y: &mut [f64]) {
         ws.interpolate(t1, y);
         ws.t_out = t1;
         ws.y_out.copy_from_slice(y);
-        Ok(ws.stats.since(&before))
     }
 }

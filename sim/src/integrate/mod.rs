@@ -1,10 +1,18 @@
-//! Integrators for first-order ODEs `y' = f(t, y)`, behind a small trait of our own: the model
+//! Integrators for first-order ODEs `y' = f(t, y)`, behind small traits of our own: the model
 //! does not know which integrator runs it (style.md, diffsol). The caller owns the workspace, so
 //! repeated calls allocate nothing.
 //!
-//! - [`Dopri5`]: adaptive explicit Dormand-Prince 5(4) with error control (Hairer, Norsett and
-//!   Wanner, Solving ODE I, section II.4 and II.5; PI step control as in their DOPRI5 code).
+//! - [`Bdf`]: variable-order implicit BDF (NDF) with event location, for the stiff vehicle
+//!   (the runs' default; Shampine and Reichelt's ode15s scheme).
+//! - [`Dopri5`]: adaptive explicit Dormand-Prince 5(4) with error control and a dense output of
+//!   order 4 (Hairer, Norsett and Wanner, Solving ODE I, sections II.4 to II.6; PI step control
+//!   as in their DOPRI5 code).
 //! - [`Rk4`]: classical fixed-step Runge-Kutta of order 4.
+//!
+//! The two adaptive ones are [`Stepper`]s: started at a point, advanced one step at a time, their
+//! state and dense output read between steps (diffsol's `OdeSolverMethod`, CVODE's one-step
+//! mode), under one [`StepControl`]. [`Integrator::integrate`] from t0 to t1 is built on that
+//! once ([`integrate_in_pieces`]).
 
 // Dense numeric kernels read more clearly with index loops over several arrays at once.
 #![allow(clippy::needless_range_loop)]
@@ -170,6 +178,175 @@ pub trait Integrator {
         y: &mut [f64],
         ws: &mut Self::Workspace,
     ) -> Result<Stats, IntegrateError<S::Error>>;
+}
+
+/// The step-size control of the adaptive integrators ([`Bdf`], [`Dopri5`]). The error test is
+/// `|err_i| <= atol w_i + rtol |y_i|` per component in the root-mean-square norm (w the system's
+/// [`OdeSystem::absolute_tolerance_weights`]; each method says which y it takes). What differs
+/// by method stays with it: Dopri5's PI controller, BDF's safety after a hard Newton iteration
+/// and its halving after a failed one, their starting steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepControl {
+    pub rtol: f64,
+    pub atol: f64,
+    /// Accepted plus rejected steps allowed from a start (a BDF history runs across `integrate`
+    /// calls; Dopri5 starts again at each).
+    pub max_steps: usize,
+    /// Smallest step allowed, s.
+    pub h_min: f64,
+    /// Largest step allowed, s.
+    pub h_max: f64,
+    /// First step; `None`: the method picks one from the derivative's size.
+    pub h_init: Option<f64>,
+    /// The step size proposed from an error estimate is this fraction of the one that would
+    /// just pass the test.
+    pub safety: f64,
+    /// Bounds of the ratio of a step size to the last: a step shrinks at most to `min_factor`
+    /// of it and grows at most to `max_factor`.
+    pub min_factor: f64,
+    pub max_factor: f64,
+}
+
+impl Default for StepControl {
+    fn default() -> Self {
+        StepControl {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_steps: 200_000,
+            h_min: 1e-12,
+            h_max: f64::INFINITY,
+            h_init: None,
+            safety: 0.9,
+            min_factor: 0.2,
+            max_factor: 10.0,
+        }
+    }
+}
+
+impl StepControl {
+    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
+        StepControl {
+            rtol,
+            atol,
+            ..Default::default()
+        }
+    }
+
+    /// Options that cannot work, or sizes that do not match, as an input error of `method`.
+    fn check_start<E>(
+        &self,
+        method: &str,
+        system: usize,
+        state: usize,
+        workspace: usize,
+    ) -> Result<(), IntegrateError<E>> {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let options = positive(self.rtol)
+            && self.atol.is_finite()
+            && self.atol >= 0.0
+            && self.max_steps > 0
+            && positive(self.h_min)
+            && self.h_max > self.h_min
+            && self.h_init.is_none_or(positive)
+            && positive(self.safety)
+            && self.safety <= 1.0
+            && positive(self.min_factor)
+            && self.min_factor <= 1.0
+            && self.max_factor >= 1.0;
+        let what = if system != state || state != workspace {
+            format!(
+                "{method}: a state of {state} for a system of {system} and a workspace of {workspace}"
+            )
+        } else if !options {
+            format!("{method}: step control out of range: {self:?}")
+        } else {
+            return Ok(());
+        };
+        Err(IntegrateError::InvalidInput { what })
+    }
+
+    /// Whether the steps since `at_start` (accepted plus rejected) reached the limit.
+    fn steps_exhausted(&self, stats: &Stats, at_start: usize) -> bool {
+        stats.accepted + stats.rejected - at_start >= self.max_steps
+    }
+}
+
+/// The state of a [`Stepper`] between its steps.
+pub trait StepState {
+    /// Time reached by the last accepted step (the start before the first).
+    fn t(&self) -> f64;
+    /// Order of the method's steps (for BDF: of the last one).
+    fn order(&self) -> usize;
+    /// The size the next step tries (CVODE's `CVodeGetCurrentStep`).
+    fn step_size(&self) -> f64;
+    /// The solution at `t` inside the last step, from the method's dense output (CVODE's
+    /// `CVodeGetDky` of order 0); at `t()` itself the state reached.
+    fn interpolate(&self, t: f64, out: &mut [f64]);
+    /// Counters since the workspace was made.
+    fn stats(&self) -> &Stats;
+}
+
+/// An adaptive integrator driven one step at a time, as diffsol's `OdeSolverMethod` (step,
+/// interpolate, state) and CVODE's one-step mode (`CV_ONE_STEP`): [`Stepper::start`] at a point,
+/// [`Stepper::step`] as often as wanted, the state and the dense output read from the workspace
+/// ([`StepState`]) between steps. The integrator holds the options, the workspace the history.
+pub trait Stepper: Integrator<Workspace: StepState> {
+    /// Starts a new integration at (t0, y0).
+    fn start<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        y0: &[f64],
+        ws: &mut Self::Workspace,
+    ) -> Result<(), IntegrateError<S::Error>>;
+    /// One accepted step (rejected trials are retried shorter inside).
+    fn step<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        ws: &mut Self::Workspace,
+    ) -> Result<(), IntegrateError<S::Error>>;
+    /// Makes `ws` ready for a piece of [`integrate_in_pieces`] from (t0, y) to t1 > t0 (checking
+    /// the options and sizes as [`Stepper::start`] does).
+    fn resume<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &[f64],
+        ws: &mut Self::Workspace,
+    ) -> Result<(), IntegrateError<S::Error>>;
+    /// y at t1, the end of a piece, once a step reached it.
+    fn finish(&self, ws: &mut Self::Workspace, t1: f64, y: &mut [f64]) {
+        ws.interpolate(t1, y);
+    }
+}
+
+/// [`Integrator::integrate`] of a [`Stepper`]: a piece from (t0, y) to t1, stepped until a step
+/// reaches t1 and y taken there. Each method says in [`Stepper::resume`] how a piece follows the
+/// last (BDF continues its history and steps past t1; Dopri5 starts again and lands on it).
+/// Returns the counts of this piece (none for t1 = t0).
+pub fn integrate_in_pieces<I: Stepper, S: OdeSystem + ?Sized>(
+    integrator: &I,
+    sys: &mut S,
+    t0: f64,
+    t1: f64,
+    y: &mut [f64],
+    ws: &mut I::Workspace,
+) -> Result<Stats, IntegrateError<S::Error>> {
+    if !(t0.is_finite() && t1.is_finite()) || t1 < t0 {
+        return Err(IntegrateError::InvalidInput {
+            what: format!("times must be finite with t1 >= t0, got {t0} to {t1}"),
+        });
+    }
+    let before = *ws.stats();
+    if t1 > t0 {
+        integrator.resume(sys, t0, t1, y, ws)?;
+        while ws.t() < t1 {
+            integrator.step(sys, ws)?;
+        }
+        integrator.finish(ws, t1, y);
+    }
+    Ok(ws.stats().since(&before))
 }
 
 pub(crate) fn rhs_checked<S: OdeSystem + ?Sized>(

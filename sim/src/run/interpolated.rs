@@ -16,12 +16,10 @@
 //! state instead, as with `OutputMode::Evaluated`.
 
 use super::{Outputs, evaluated_sample, failure, output_intervals, output_time};
-use crate::integrate::{Bdf, BdfWorkspace, Integrator, JUMP_MARGIN, OdeSystem};
+use crate::integrate::{JUMP_MARGIN, StepState, Stepper};
 use crate::run::RunStatus;
 use crate::scenario::Scenario;
-use crate::vehicle::{
-    BodyPose, Sample, Vehicle, VehicleError, VehicleOde, VehicleWorkspace, WheelSample,
-};
+use crate::vehicle::{BodyPose, Sample, Vehicle, VehicleOde, VehicleWorkspace, WheelSample};
 use std::f64::consts::{PI, TAU};
 
 /// Step ends an output polynomial needs (3: at least quadratic), and the most it uses (the
@@ -43,17 +41,19 @@ pub const MAX_FIRST_ORDER_STEP: f64 = 0.01;
 pub const STEADY_FORCE_CHANGE: f64 = 1e-3;
 pub const MAX_POINTS: usize = 6;
 
-/// Integrates with BDF step by step, delivering the samples at the output times.
-pub(super) fn integrate(
-    bdf: &Bdf,
+/// Integrates step by step, delivering the samples at the output times. The interpolation is
+/// built for BDF (the polynomial's degree follows its order, the step ends at its onsets and
+/// jumps), but takes any [`Stepper`].
+pub(super) fn integrate<I: Stepper>(
+    integrator: &I,
     scenario: &Scenario,
     vehicle: &Vehicle,
     ws: &mut VehicleWorkspace,
     y: &mut [f64],
     out: &mut Outputs,
 ) -> RunStatus {
-    let mut iw = bdf.workspace(y.len());
-    let mut stepper = Stepper {
+    let mut iw = integrator.workspace(y.len());
+    let mut step_ends = StepEnds {
         vehicle,
         history: StepHistory::default(),
         spin_rates: Vec::with_capacity(vehicle.bodies.len()),
@@ -61,92 +61,17 @@ pub(super) fn integrate(
         y_out: vec![0.0; y.len()],
         sample: Sample::default(),
     };
-    let mut ode = SteppedOde {
-        inner: VehicleOde { vehicle, ws },
-        rhs_t: f64::NAN,
-        evaluated_t: f64::NAN,
-        evaluated_y: vec![0.0; y.len()],
-    };
-    if let Err(e) = bdf.start(&mut ode, 0.0, y, &mut iw) {
+    let mut ode = VehicleOde::reusing_step_ends(vehicle, ws);
+    if let Err(e) = integrator.start(&mut ode, 0.0, y, &mut iw) {
         return failure(e);
     }
-    let status = stepper.run(bdf, scenario, &mut ode, &mut iw, y, out);
-    out.report.integrator.add(&iw.stats);
+    let status = step_ends.run(integrator, scenario, &mut ode, &mut iw, y, out);
+    out.report.integrator.add(iw.stats());
     status
 }
 
-/// The vehicle's ODE that remembers where the vehicle was last evaluated in full (a right-hand
-/// side, the normal-creep loop too), so that the step's end needs no evaluation of its own:
-/// neither for the event functions nor for its sample. The evaluation at the Newton iteration's
-/// last iterate stands for the accepted state's: they differ by the final Newton correction,
-/// at most of the order of the error tolerance (about 1e-8 m and 1e-7 m/s by default, where
-/// the step ended after one iteration; far less after two), while a fresh evaluation costs as
-/// much as a Newton iteration. The wheel forces' error against rtol 1e-9 references stayed
-/// what it was with the iterate a thousandth of the tolerance away (docs/performance.md).
-struct SteppedOde<'a> {
-    inner: VehicleOde<'a>,
-    /// The time of the last `rhs` (NaN: an `events` evaluation came after it).
-    rhs_t: f64,
-    /// The state the workspace's evaluation stands for (NaN time: none).
-    evaluated_t: f64,
-    evaluated_y: Vec<f64>,
-}
-
-impl SteppedOde<'_> {
-    fn evaluated_at(&self, t: f64, y: &[f64]) -> bool {
-        self.evaluated_t == t && self.evaluated_y == y
-    }
-    fn remember(&mut self, t: f64, y: &[f64]) {
-        self.evaluated_t = t;
-        self.evaluated_y.copy_from_slice(y);
-    }
-}
-
-impl OdeSystem for SteppedOde<'_> {
-    type Error = VehicleError;
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), VehicleError> {
-        self.evaluated_t = f64::NAN;
-        self.rhs_t = f64::NAN;
-        self.inner.rhs(t, y, dydt)?;
-        self.rhs_t = t;
-        Ok(())
-    }
-    fn accepted_after_newton(&mut self, t: f64, y: &[f64]) {
-        if self.rhs_t == t {
-            self.remember(t, y);
-        }
-    }
-    fn inactive_components(&self, mask: &mut [bool]) {
-        self.inner.inactive_components(mask)
-    }
-    fn absolute_tolerance_weights(&self, weights: &mut [f64]) {
-        self.inner.absolute_tolerance_weights(weights)
-    }
-    fn next_discontinuity(&self, t: f64) -> f64 {
-        self.inner.next_discontinuity(t)
-    }
-    fn event_count(&self) -> usize {
-        self.inner.event_count()
-    }
-    /// At a step's end the evaluation there serves; elsewhere (the points at which an onset is
-    /// located inside a step) the gaps need only the assembled positions and the contact
-    /// state, not the normal-creep loop, and nothing reuses that evaluation.
-    fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), VehicleError> {
-        let vehicle = self.inner.vehicle;
-        if self.evaluated_at(t, y) {
-            vehicle.event_functions_of(self.inner.ws, g);
-            return Ok(());
-        }
-        self.evaluated_t = f64::NAN;
-        self.rhs_t = f64::NAN;
-        vehicle.event_functions(self.inner.ws, t, y, g)
-    }
-}
-
-struct Stepper<'a> {
+/// The samples at the step ends and the output times between them.
+struct StepEnds<'a> {
     vehicle: &'a Vehicle,
     history: StepHistory,
     /// The bodies' spin rates at the step's end.
@@ -156,13 +81,13 @@ struct Stepper<'a> {
     sample: Sample,
 }
 
-impl Stepper<'_> {
-    fn run(
+impl StepEnds<'_> {
+    fn run<I: Stepper>(
         &mut self,
-        bdf: &Bdf,
+        integrator: &I,
         scenario: &Scenario,
-        ode: &mut SteppedOde,
-        iw: &mut BdfWorkspace,
+        ode: &mut VehicleOde,
+        iw: &mut I::Workspace,
         y: &mut [f64],
         out: &mut Outputs,
     ) -> RunStatus {
@@ -175,18 +100,19 @@ impl Stepper<'_> {
         }
         let mut next = 1;
         while next <= last {
-            let (order, before) = (iw.order(), iw.stats);
-            if let Err(e) = bdf.step(ode, iw) {
+            let (order, before) = (iw.order(), *iw.stats());
+            if let Err(e) = integrator.step(ode, iw) {
                 return failure(e);
             }
-            let at_onset = iw.stats.events > before.events
-                || iw.stats.discontinuities > before.discontinuities;
+            let after = iw.stats();
+            let at_onset =
+                after.events > before.events || after.discontinuities > before.discontinuities;
             if let Err(status) = self.step_end(ode, iw, y, at_onset) {
                 return status;
             }
             while next <= last && output_time(scenario, next) <= iw.t() {
                 let t = output_time(scenario, next);
-                if let Some(end) = self.output(t, order, ode.inner.ws, iw, out) {
+                if let Some(end) = self.output(t, order, ode.ws, iw, out) {
                     return end;
                 }
                 next += 1;
@@ -199,33 +125,32 @@ impl Stepper<'_> {
     /// change of regime). Leaves the sample in `self.sample` and y at the step's end.
     fn step_end(
         &mut self,
-        ode: &mut SteppedOde,
-        iw: &BdfWorkspace,
+        ode: &mut VehicleOde,
+        iw: &impl StepState,
         y: &mut [f64],
         at_onset: bool,
     ) -> Result<(), RunStatus> {
         let t = iw.t();
         iw.interpolate(t, y);
         if ode.evaluated_at(t, y) {
-            self.vehicle.sample(ode.inner.ws, t, &mut self.sample);
+            self.vehicle.sample(ode.ws, t, &mut self.sample);
         } else {
-            let ws = &mut *ode.inner.ws;
+            let ws = &mut *ode.ws;
             evaluated_sample(self.vehicle, ws, t, y, &mut self.dydt, &mut self.sample)?;
         }
-        self.vehicle
-            .body_spin_rates(ode.inner.ws, &mut self.spin_rates);
+        self.vehicle.body_spin_rates(ode.ws, &mut self.spin_rates);
         self.history
             .push(&self.sample, &self.spin_rates, self.vehicle, at_onset);
         Ok(())
     }
 
-    /// The sample at output time t inside the last step (taken at BDF order `order`), delivered.
+    /// The sample at output time t inside the last step (taken at order `order`), delivered.
     fn output(
         &mut self,
         t: f64,
         order: usize,
         ws: &mut VehicleWorkspace,
-        iw: &BdfWorkspace,
+        iw: &impl StepState,
         out: &mut Outputs,
     ) -> Option<RunStatus> {
         let points = self.history.len().min(order.max(2) + 1);
@@ -461,6 +386,7 @@ pub fn lagrange_weight(times: &[f64], j: usize, t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::integrate::OdeSystem;
 
     /// BW on the study's track.
     fn study_bw() -> Vehicle {
@@ -608,15 +534,7 @@ mod tests {
         let mut ws = vehicle.workspace().unwrap();
         let (y, _) = vehicle.steady_rolling(&mut ws).unwrap();
         let n = y.len();
-        let mut ode = SteppedOde {
-            inner: VehicleOde {
-                vehicle: &vehicle,
-                ws: &mut ws,
-            },
-            rhs_t: f64::NAN,
-            evaluated_t: f64::NAN,
-            evaluated_y: vec![0.0; n],
-        };
+        let mut ode = VehicleOde::reusing_step_ends(&vehicle, &mut ws);
         assert_eq!(ode.dim(), n);
         assert!(!ode.evaluated_at(0.0, &y));
         let mut gaps = vec![0.0; ode.event_count()];
@@ -639,6 +557,11 @@ mod tests {
         let mut reused = vec![0.0; gaps.len()];
         ode.events(0.01, &moved, &mut reused).unwrap();
         assert_eq!(reused, gaps);
+        // An ODE that keeps no step end reuses nothing.
+        let mut plain = VehicleOde::new(&vehicle, &mut ws);
+        plain.rhs(0.01, &y, &mut dydt).unwrap();
+        plain.accepted_after_newton(0.01, &y);
+        assert!(!plain.evaluated_at(0.01, &y));
     }
 
     /// A spinning body's pitch turns by more than pi between step ends (a 0.2 s step at

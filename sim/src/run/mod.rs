@@ -134,9 +134,11 @@ pub fn run(
     report
 }
 
-/// Integrates with the scenario's method: BDF steps freely and interpolates the outputs
-/// between its steps ([`interpolated`]), or evaluates the vehicle at each output time on its
-/// interpolated state (`OutputMode::Evaluated`); Dormand-Prince lands on each output time.
+/// Integrates with the scenario's method, through the stepping integrators' traits
+/// ([`crate::integrate::Stepper`]): BDF steps freely and interpolates the outputs between its
+/// steps ([`interpolated`]), or evaluates the vehicle at each output time on its interpolated
+/// state (`OutputMode::Evaluated`); Dormand-Prince lands on each output time and evaluates
+/// the vehicle there (its dense output is an order below its steps).
 fn integrate(
     scenario: &Scenario,
     vehicle: &Vehicle,
@@ -243,10 +245,7 @@ fn integrate_with<I: Integrator>(
     for k in 0..=output_intervals(scenario) {
         let t = output_time(scenario, k);
         if k > 0 {
-            let mut ode = VehicleOde {
-                vehicle,
-                ws: &mut *ws,
-            };
+            let mut ode = VehicleOde::new(vehicle, &mut *ws);
             match integrator.integrate(&mut ode, output_time(scenario, k - 1), t, y, &mut iw) {
                 Ok(stats) => out.report.integrator.add(&stats),
                 Err(e) => return failure(e),
