@@ -32,10 +32,7 @@ fn state_in_the_curve(scenario: &Scenario, name: &str) -> Vec<f64> {
     let (mut y, _) = vehicle.steady_rolling(&mut ws).expect("equilibrium");
     let integrator = scenario.integrator.dopri5();
     let mut iw = integrator.workspace(y.len());
-    let mut ode = VehicleOde {
-        vehicle: &vehicle,
-        ws: &mut ws,
-    };
+    let mut ode = VehicleOde::new(&vehicle, &mut ws);
     let _: Stats = integrator
         .integrate(&mut ode, 0.0, T, &mut y, &mut iw)
         .expect("runs");

@@ -4,7 +4,7 @@
 use codegen::NumericModel;
 use model_api::Inputs;
 use sim::constraints::{ConstrainedSystem, Reducer, ReducerOptions, ode::ReducedOde};
-use sim::integrate::{Dopri5, Integrator};
+use sim::integrate::{Dopri5, Integrator, StepControl};
 
 fn total_energy(numeric: &NumericModel, y: &[f64], params: &[f64]) -> f64 {
     let n = y.len() / 2;
@@ -29,10 +29,10 @@ fn energy_drift(name: &str, q0: &[f64], qd0: &[f64]) -> f64 {
     let mut ode = ReducedOde::new(sys, reducer);
     let mut y: Vec<f64> = q0.iter().chain(qd0).copied().collect();
     let e0 = total_energy(&numeric, &y, &params);
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         max_steps: 1_000_000,
-        ..Dopri5::with_tolerances(1e-12, 1e-12)
-    };
+        ..StepControl::with_tolerances(1e-12, 1e-12)
+    });
     let mut ws = solver.workspace(y.len());
     let mut worst: f64 = 0.0;
     for k in 1..=100 {

@@ -9,7 +9,7 @@ use sim::constraints::{
     Augmented, AugmentedOptions, ConstrainedSystem, Reducer, ReducerOptions, TimeInputs,
     ode::ReducedOde,
 };
-use sim::integrate::{Dopri5, Integrator};
+use sim::integrate::{Dopri5, Integrator, StepControl};
 use std::f64::consts::PI;
 
 const LOOP_MODELS: [&str; 4] = ["four_bar", "slider_crank", "spatial_loop", "ball_pendulum"];
@@ -340,10 +340,10 @@ fn ball_pendulum_multiplier_is_the_rod_tension_along_a_planar_swing() {
             &y[..3]
         );
     }
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         max_steps: 1_000_000,
-        ..Dopri5::with_tolerances(1e-11, 1e-11)
-    };
+        ..StepControl::with_tolerances(1e-11, 1e-11)
+    });
     let mut ws = solver.workspace(y.len());
     let params = model.info().default_parameters();
     let at = TimeInputs {
@@ -439,10 +439,10 @@ fn run(
     };
     let e0 = energy(&y);
     let scale = e0.total().abs().max(e0.kinetic);
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         max_steps: 1_000_000,
-        ..Dopri5::with_tolerances(1e-12, 1e-12)
-    };
+        ..StepControl::with_tolerances(1e-12, 1e-12)
+    });
     let mut ws = solver.workspace(y.len());
     let mut out = Run {
         max_residual: 0.0,

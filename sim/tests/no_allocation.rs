@@ -8,7 +8,7 @@ use sim::constraints::{
     Augmented, AugmentedOptions, ConstrainedSystem, Motion3, Reducer, ReducerOptions,
     RuntimeConstraint, SensorFixed, SensorOnTarget, TargetMotion, TimeInputs,
 };
-use sim::integrate::{Dopri5, Integrator, OdeSystem};
+use sim::integrate::{Dopri5, Integrator, OdeSystem, StepControl};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -46,10 +46,10 @@ fn allocations_while_integrating<S: OdeSystem>(
     t0: f64,
     t1: f64,
 ) -> usize {
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         max_steps: 1_000_000,
-        ..Dopri5::with_tolerances(1e-10, 1e-10)
-    };
+        ..StepControl::with_tolerances(1e-10, 1e-10)
+    });
     let mut ws = solver.workspace(y.len());
     solver
         .integrate(ode, t0, t0 + 1e-3, y, &mut ws)
@@ -195,10 +195,7 @@ fn a_bogie_run_allocates_nothing_per_step() {
         let mut dydt = vec![0.0; y.len()];
         let mut sample = Sample::default();
         let advance = |from: f64, to: f64, ws: &mut _, y: &mut Vec<f64>, bw: &mut _| {
-            let mut ode = VehicleOde {
-                vehicle: &vehicle,
-                ws,
-            };
+            let mut ode = VehicleOde::new(&vehicle, ws);
             bdf.integrate(&mut ode, from, to, y, bw).unwrap();
         };
         // Warm up on the straight (buffers reach their sizes, the first sample's vectors).

@@ -5,7 +5,7 @@ use super::test_models::{
     AtanConstraint, DenseSynthetic, FourBar, PointPendulum, RigidBody2d, TwinSphere,
 };
 use super::*;
-use crate::integrate::{Dopri5, Integrator};
+use crate::integrate::{Dopri5, Integrator, StepControl};
 use model_api::{ConstraintEval, Dynamics, Inputs};
 
 const AT0: TimeInputs<'static> = TimeInputs {
@@ -1164,10 +1164,10 @@ fn a_stage_that_cannot_be_assembled_rejects_the_step() {
         let mut ode = ReducedOde::new(sys, red);
         let mut y = vec![0.0, -1.0, 3.0, 0.0];
         ode.assemble(0.0, &mut y).unwrap();
-        let solver = Dopri5 {
+        let solver = Dopri5::new(StepControl {
             h_init: Some(h0),
-            ..Dopri5::with_tolerances(1e-10, 1e-12)
-        };
+            ..StepControl::with_tolerances(1e-10, 1e-12)
+        });
         let mut ws = solver.workspace(4);
         let stats = solver
             .integrate(&mut ode, 0.0, 2.0, &mut y, &mut ws)

@@ -103,11 +103,11 @@ fn dopri5_kepler_orbit_energy_and_period() {
 
 #[test]
 fn dopri5_reports_blow_up_with_time() {
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         max_steps: 10_000,
         h_min: 1e-10,
-        ..Dopri5::with_tolerances(1e-8, 1e-8)
-    };
+        ..StepControl::with_tolerances(1e-8, 1e-8)
+    });
     let mut ws = solver.workspace(1);
     let mut y = [1.0];
     let err = solver
@@ -120,10 +120,10 @@ fn dopri5_reports_blow_up_with_time() {
         e => panic!("unexpected {e}"),
     };
     assert!((t - 1.0).abs() < 1e-3, "failure at t = {t}");
-    let limited = Dopri5 {
+    let limited = Dopri5::new(StepControl {
         max_steps: 5,
-        ..Dopri5::with_tolerances(1e-10, 1e-10)
-    };
+        ..StepControl::with_tolerances(1e-10, 1e-10)
+    });
     let mut ws = limited.workspace(2);
     let mut y = [1.0, 0.0];
     let err = limited
@@ -158,13 +158,13 @@ fn rk4_is_fourth_order() {
 #[test]
 fn dopri5_fixed_step_global_order_is_five() {
     let error_at = |h: f64| {
-        let solver = Dopri5 {
+        let solver = Dopri5::new(StepControl {
             rtol: 1e6,
             atol: 1e6,
             h_init: Some(h),
             h_max: h,
-            ..Dopri5::default()
-        };
+            ..StepControl::default()
+        });
         let mut ws = solver.workspace(2);
         let mut y = [1.0, 0.0];
         let stats = solver
@@ -193,25 +193,25 @@ fn invalid_options_are_input_errors() {
     let d = Dopri5::default();
     let bad = [
         (
-            Dopri5 {
+            Dopri5::new(StepControl {
                 h_init: Some(0.0),
-                ..d
-            },
+                ..d.control
+            }),
             1.0,
         ),
         (
-            Dopri5 {
+            Dopri5::new(StepControl {
                 h_init: Some(f64::NAN),
-                ..d
-            },
+                ..d.control
+            }),
             1.0,
         ),
-        (Dopri5 { h_max: 0.0, ..d }, 1.0),
+        (Dopri5::new(StepControl { h_max: 0.0, ..d.control }), 1.0),
         (
-            Dopri5 {
+            Dopri5::new(StepControl {
                 rtol: f64::NAN,
-                ..d
-            },
+                ..d.control
+            }),
             1.0,
         ),
         (d, f64::INFINITY),
@@ -273,10 +273,10 @@ impl OdeSystem for Fussy {
 
 #[test]
 fn dopri5_retries_a_step_whose_stage_fails_and_reports_the_cause_when_it_cannot() {
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         h_init: Some(0.5),
-        ..Dopri5::with_tolerances(1e-10, 1e-12)
-    };
+        ..StepControl::with_tolerances(1e-10, 1e-12)
+    });
     let mut ws = solver.workspace(1);
     let mut sys = Fussy {
         last_accepted: 0.0,

@@ -152,12 +152,12 @@ fn van_der_pol_matches_the_reference_and_the_explicit_method_needs_far_more_step
     let e = relative_error(&y, &reference);
     assert!(e < 1e-5, "{y:?}, relative error {e:e}");
     // Across the fast jumps the explicit method is held to steps near epsilon.
-    let explicit = Dopri5 {
+    let explicit = Dopri5::new(StepControl {
         rtol: 1e-6,
         atol: 1e-6,
         max_steps: 2_000_000,
-        ..Default::default()
-    };
+        ..StepControl::default()
+    });
     let mut dws = explicit.workspace(2);
     let mut y = [2.0, -0.66];
     let d = explicit
@@ -190,7 +190,7 @@ fn prothero_robinson_exact_solution_and_dense_output() {
     assert!(worst < 1e-6, "largest error {worst:e}");
     // The 100 outputs were interpolated, not stepped to: far fewer steps than outputs would
     // need at a step of 0.1 with the transients' rates (an explicit method: about 1e6 per unit).
-    assert!(ws.stats.accepted < 2000, "{:?}", ws.stats);
+    assert!(ws.stats().accepted < 2000, "{:?}", ws.stats());
 }
 
 /// f is affine in y, so the difference Jacobian is exact and one Newton correction solves each
@@ -280,11 +280,11 @@ impl OdeSystem for Picky {
 
 #[test]
 fn a_failed_trial_point_is_retried_and_an_impossible_one_is_an_error_with_its_time() {
-    let bdf = Bdf {
+    let bdf = Bdf::new(StepControl {
         rtol: 1e-6,
         atol: 1e-9,
-        ..Default::default()
-    };
+        ..StepControl::default()
+    });
     let mut ws = bdf.workspace(1);
     let mut y = [1.0];
     let e = bdf
@@ -295,7 +295,7 @@ fn a_failed_trial_point_is_retried_and_an_impossible_one_is_an_error_with_its_ti
         IntegrateError::StepTooSmall { t, .. } => assert!(t > 1.49 && t < 1.6, "{t}"),
         other => panic!("{other}"),
     }
-    assert!(ws.stats.failed_stages > 0);
+    assert!(ws.stats().failed_stages > 0);
     // Before the band everything is as usual.
     let mut ws = bdf.workspace(1);
     let mut y = [1.0];
@@ -309,14 +309,14 @@ fn options_that_cannot_work_are_input_errors() {
     for bdf in [
         Bdf::with_tolerances(0.0, 1e-9),
         Bdf::with_tolerances(f64::NAN, 1e-9),
-        Bdf {
+        Bdf::new(StepControl {
             h_min: 0.0,
-            ..Default::default()
-        },
-        Bdf {
+            ..StepControl::default()
+        }),
+        Bdf::new(StepControl {
             h_init: Some(-1.0),
-            ..Default::default()
-        },
+            ..StepControl::default()
+        }),
     ] {
         let mut ws = bdf.workspace(3);
         let mut y = [1.0, 0.0, 0.0];
@@ -360,7 +360,7 @@ fn the_onset_of_a_contact_is_located_and_a_step_ends_there() {
         bdf.step(&mut Drop, &mut ws).unwrap();
         ends.push(ws.t());
     }
-    assert_eq!(ws.stats.events, 1, "{:?}", ws.stats);
+    assert_eq!(ws.stats().events, 1, "{:?}", ws.stats());
     // A step ends just past the onset, within the event tolerance (before it the free fall is
     // a polynomial the steps follow exactly, so the located onset is the exact solution's).
     let past = |t: &&f64| **t >= onset - 1e-9 && **t <= onset + EVENT_TIME_TOLERANCE;
@@ -432,7 +432,7 @@ fn a_step_ends_at_an_announced_jump_and_the_history_starts_again_after_it() {
                 );
             }
         }
-        (ws.stats, worst)
+        (*ws.stats(), worst)
     };
     let (landed, landed_error) = run(true);
     let (found, found_error) = run(false);
@@ -516,11 +516,11 @@ impl OdeSystem for Still {
 
 #[test]
 fn a_step_just_short_of_a_jump_is_stretched_onto_it() {
-    let bdf = Bdf {
+    let bdf = Bdf::new(StepControl {
         h_init: Some(0.1),
         h_max: 0.1,
-        ..Bdf::with_tolerances(1e-6, 1e-9)
-    };
+        ..StepControl::with_tolerances(1e-6, 1e-9)
+    });
     let mut ws = bdf.workspace(1);
     bdf.start(&mut Still, 0.0, &[1.0], &mut ws).unwrap();
     let mut ends = Vec::new();
@@ -528,7 +528,7 @@ fn a_step_just_short_of_a_jump_is_stretched_onto_it() {
         bdf.step(&mut Still, &mut ws).unwrap();
         ends.push(ws.t());
     }
-    assert_eq!(ws.stats.discontinuities, 1, "{:?}", ws.stats);
+    assert_eq!(ws.stats().discontinuities, 1, "{:?}", ws.stats());
     assert_eq!(ends[2], 0.3 + 1e-13, "{ends:?}");
 }
 

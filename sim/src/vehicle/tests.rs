@@ -127,11 +127,7 @@ fn explore_curve() {
     let v = vehicle(&name, Track::study());
     let mut ws = v.workspace().unwrap();
     let (mut y, _) = v.steady_rolling(&mut ws).unwrap();
-    let integrator = Dopri5 {
-        rtol: 1e-6,
-        atol: 1e-8,
-        ..Default::default()
-    };
+    let integrator = Dopri5::with_tolerances(1e-6, 1e-8);
     let mut iw = integrator.workspace(y.len());
     let start = std::time::Instant::now();
     let mut t = 0.0;
@@ -139,10 +135,7 @@ fn explore_curve() {
     let mut dydt = vec![0.0; y.len()];
     for k in 1..=80 {
         let t1 = k as f64 * 0.1;
-        let mut ode = VehicleOde {
-            vehicle: &v,
-            ws: &mut ws,
-        };
+        let mut ode = VehicleOde::new(&v, &mut ws);
         let stats = integrator
             .integrate(&mut ode, t, t1, &mut y, &mut iw)
             .unwrap();
