@@ -206,7 +206,13 @@ fn invalid_options_are_input_errors() {
             }),
             1.0,
         ),
-        (Dopri5::new(StepControl { h_max: 0.0, ..d.control }), 1.0),
+        (
+            Dopri5::new(StepControl {
+                h_max: 0.0,
+                ..d.control
+            }),
+            1.0,
+        ),
         (
             Dopri5::new(StepControl {
                 rtol: f64::NAN,
@@ -304,5 +310,152 @@ fn dopri5_retries_a_step_whose_stage_fails_and_reports_the_cause_when_it_cannot(
             assert!(source.0 > 0.3, "{source}");
         }
         e => panic!("unexpected {e}"),
+    }
+}
+
+/// Dopri5 stepped through the [`Stepper`] trait past the output times (no stop time), its dense
+/// output between the step ends follows the exact solution to the tolerance's order, and its
+/// steps end where `integrate`'s land (a stop time) only at the stop.
+#[test]
+fn dopri5_dense_output_follows_the_oscillator_between_free_steps() {
+    let solver = Dopri5::with_tolerances(1e-8, 1e-10);
+    let mut ws = solver.workspace(2);
+    solver
+        .start(&mut Oscillator, 0.0, &[1.0, 0.0], &mut ws)
+        .unwrap();
+    let mut y = [0.0; 2];
+    let (mut worst, mut worst_at_ends, mut inside) = (0.0f64, 0.0f64, 0);
+    let mut next = 0.01;
+    let error = |t: f64, y: &[f64]| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs());
+    while ws.t() < 10.0 {
+        solver.step(&mut Oscillator, &mut ws).unwrap();
+        ws.interpolate(ws.t(), &mut y);
+        worst_at_ends = worst_at_ends.max(error(ws.t(), &y));
+        while next <= ws.t() {
+            ws.interpolate(next, &mut y);
+            worst = worst.max(error(next, &y));
+            inside += usize::from(next < ws.t());
+            next += 0.01;
+        }
+    }
+    assert_eq!(ws.order(), 5);
+    // The steps are longer than the outputs' spacing: most outputs fall inside a step.
+    assert!(ws.stats().accepted < 200, "{:?}", ws.stats());
+    assert!(inside > 900, "{inside} outputs inside steps");
+    // As accurate between the step ends as at them (the global error dominates).
+    assert!(
+        worst < 1.5 * worst_at_ends,
+        "dense output off by {worst:e}, the step ends by {worst_at_ends:e}"
+    );
+    // The polynomial meets the state at the step's end.
+    let mut before = [0.0; 2];
+    ws.interpolate(ws.t(), &mut y);
+    ws.interpolate(ws.t() - 1e-9, &mut before);
+    assert!((y[0] - before[0]).abs() < 1e-8 && (y[1] - before[1]).abs() < 1e-8);
+}
+
+/// The continuous extension is of order 4: over one step of size h from y(0) = (1, 0) its error
+/// at mid-step falls 2^5 = 32 times per halving of h (a local error of order h^5).
+#[test]
+fn dopri5_dense_output_is_of_order_four() {
+    let mid_step_error = |h: f64| {
+        let solver = Dopri5::new(StepControl {
+            rtol: 1e6,
+            atol: 1e6,
+            h_init: Some(h),
+            h_max: h,
+            ..StepControl::default()
+        });
+        let mut ws = solver.workspace(2);
+        solver
+            .start(&mut Oscillator, 0.0, &[1.0, 0.0], &mut ws)
+            .unwrap();
+        solver.step(&mut Oscillator, &mut ws).unwrap();
+        assert_eq!(ws.t(), h);
+        let mut y = [0.0; 2];
+        let t = 0.5 * h;
+        ws.interpolate(t, &mut y);
+        ((y[0] - t.cos()).powi(2) + (y[1] + t.sin()).powi(2)).sqrt()
+    };
+    let (e1, e2, e3) = (
+        mid_step_error(0.4),
+        mid_step_error(0.2),
+        mid_step_error(0.1),
+    );
+    for (coarse, fine) in [(e1, e2), (e2, e3)] {
+        let order = (coarse / fine).log2();
+        assert!(
+            (order - 5.0).abs() < 0.3,
+            "local order {order} (errors {coarse:e}, {fine:e})"
+        );
+    }
+}
+
+/// A step limit counts from a start: Dopri5 starts again at each `integrate` call, so pieces
+/// of fewer steps each pass where one call over the whole span does not.
+#[test]
+fn the_step_limit_counts_from_each_start() {
+    let limited = Dopri5::new(StepControl {
+        max_steps: 20,
+        ..StepControl::with_tolerances(1e-8, 1e-10)
+    });
+    let mut ws = limited.workspace(2);
+    let mut y = [1.0, 0.0];
+    assert!(matches!(
+        limited.integrate(&mut Oscillator, 0.0, 10.0, &mut y, &mut ws),
+        Err(IntegrateError::MaxSteps { steps: 20, .. })
+    ));
+    let mut ws = limited.workspace(2);
+    let mut y = [1.0, 0.0];
+    for k in 0..10 {
+        let stats = limited
+            .integrate(&mut Oscillator, k as f64, (k + 1) as f64, &mut y, &mut ws)
+            .unwrap();
+        assert!(stats.accepted + stats.rejected < 20, "{stats:?}");
+    }
+    assert!((y[0] - 10f64.cos()).abs() < 1e-6, "{y:?}");
+}
+
+/// The options both adaptive methods share are checked alike.
+#[test]
+fn a_step_control_that_cannot_work_is_an_input_error_for_both_methods() {
+    let d = StepControl::default();
+    for control in [
+        StepControl { safety: 0.0, ..d },
+        StepControl { safety: 1.5, ..d },
+        StepControl {
+            min_factor: 2.0,
+            ..d
+        },
+        StepControl {
+            max_factor: 0.5,
+            ..d
+        },
+        StepControl { max_steps: 0, ..d },
+        StepControl {
+            h_max: d.h_min,
+            ..d
+        },
+    ] {
+        let dopri5 = Dopri5::new(control);
+        let bdf = Bdf::new(control);
+        let mut y = [1.0, 0.0];
+        let is_input_error = |r: Result<Stats, IntegrateError<Infallible>>| {
+            matches!(r, Err(IntegrateError::InvalidInput { .. }))
+        };
+        assert!(is_input_error(dopri5.integrate(
+            &mut Oscillator,
+            0.0,
+            1.0,
+            &mut y,
+            &mut dopri5.workspace(2)
+        )));
+        assert!(is_input_error(bdf.integrate(
+            &mut Oscillator,
+            0.0,
+            1.0,
+            &mut y,
+            &mut bdf.workspace(2)
+        )));
     }
 }

@@ -609,6 +609,47 @@ mod tests {
         }
     }
 
+    /// Any stepping integrator drives the interpolated outputs: Dopri5 stepping freely, its
+    /// outputs interpolated between the step ends, agrees with its run landing on each output
+    /// time (BW on the study's track, the first 50 ms).
+    #[test]
+    fn the_interpolated_outputs_take_any_stepping_integrator() {
+        let mut scenario = Scenario {
+            duration: 0.05,
+            ..Scenario::default()
+        };
+        scenario.integrator.method = crate::scenario::Method::Explicit;
+        let vehicle = study_bw();
+        let mut landed: Vec<Sample> = Vec::new();
+        let report = crate::run::run(&scenario, &vehicle, &mut landed, &mut |_| {});
+        assert_eq!(report.status, RunStatus::Completed);
+        let mut ws = vehicle.workspace().unwrap();
+        let (mut y, _) = vehicle.steady_rolling(&mut ws).unwrap();
+        let mut stepped: Vec<Sample> = Vec::new();
+        let mut report = super::super::RunReport::new();
+        let mut out = Outputs {
+            vehicle: &vehicle,
+            sink: &mut stepped,
+            progress: &mut |_| {},
+            report: &mut report,
+        };
+        let dopri5 = scenario.integrator.dopri5();
+        let status = integrate(&dopri5, &scenario, &vehicle, &mut ws, &mut y, &mut out);
+        assert_eq!(status, RunStatus::Completed);
+        assert_eq!(stepped.len(), landed.len());
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        for (a, b) in stepped.iter().zip(&landed) {
+            assert_eq!(a.t, b.t);
+            for (wa, wb) in a.wheels.iter().zip(&b.wheels) {
+                for (fa, fb) in [(wa.n_tread, wb.n_tread), (wa.fy_tread, wb.fy_tread)] {
+                    worst = worst.max((fa - fb).abs());
+                    peak = peak.max(fb.abs());
+                }
+            }
+        }
+        assert!(worst < 1e-7 * peak, "{worst} N of {peak} N");
+    }
+
     #[test]
     fn lagrange_weights_reproduce_a_cubic_exactly() {
         let times = [0.0, 0.004, 0.0093, 0.0141];

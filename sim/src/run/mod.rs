@@ -73,6 +73,21 @@ pub struct RunReport {
 }
 
 impl RunReport {
+    /// The report before the run: nothing done yet.
+    fn new() -> RunReport {
+        RunReport {
+            status: RunStatus::Completed,
+            steady: None,
+            sim_s: 0.0,
+            wall_s: 0.0,
+            integrator: Stats::default(),
+            samples: 0,
+            max_constraint_residual: 0.0,
+            max_loop_residual: 0.0,
+            loop_iterations: 0,
+            vehicle_evaluations: 0,
+        }
+    }
     pub fn realtime_factor(&self) -> f64 {
         if self.wall_s > 0.0 {
             self.sim_s / self.wall_s
@@ -91,18 +106,7 @@ pub fn run(
     progress: &mut dyn FnMut(f64),
 ) -> RunReport {
     let start = Instant::now();
-    let mut report = RunReport {
-        status: RunStatus::Completed,
-        steady: None,
-        sim_s: 0.0,
-        wall_s: 0.0,
-        integrator: Stats::default(),
-        samples: 0,
-        max_constraint_residual: 0.0,
-        max_loop_residual: 0.0,
-        loop_iterations: 0,
-        vehicle_evaluations: 0,
-    };
+    let mut report = RunReport::new();
     let fail = |t: f64, cause: String| RunStatus::Failed { t, cause };
     let mut ws = match vehicle.workspace() {
         Ok(ws) => ws,
