@@ -29,12 +29,11 @@ use std::fmt;
 
 /// A first-order system `y' = f(t, y)` of fixed dimension.
 ///
-/// A failed `rhs` or `after_step` at a trial point of an adaptive integrator ([`Dopri5`], and
-/// any implicit one added later) is not the end of the run: the step is rejected and retried
-/// shorter, and the failure is reported (as [`IntegrateError::System`], with its time and
-/// cause) only if the step size falls below its minimum or the step limit is reached. A
-/// failure at the initial state, or anywhere in a fixed-step method ([`Rk4`]), is reported at
-/// once.
+/// A failed `rhs` or `after_step` at a trial point of an adaptive integrator ([`Dopri5`],
+/// [`Bdf`]) is not the end of the run: the step is rejected and retried shorter, and the
+/// failure is reported (as [`IntegrateError::System`], with its time and cause) only if the
+/// step size falls below its minimum or the step limit is reached. A failure at the initial
+/// state, or anywhere in a fixed-step method ([`Rk4`]), is reported at once.
 pub trait OdeSystem {
     type Error: std::error::Error + 'static;
     fn dim(&self) -> usize;
@@ -78,7 +77,8 @@ pub trait OdeSystem {
     }
 }
 
-/// Counters of one `integrate` call.
+/// Counters of an integration: of one `integrate` call as it returns them, since the workspace
+/// was made as [`StepState::stats`] gives them.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
     pub accepted: usize,
@@ -165,7 +165,8 @@ impl<E: std::error::Error + 'static> std::error::Error for IntegrateError<E> {
     }
 }
 
-/// An integrator: advances `y` from `t0` to `t1` (landing exactly on `t1`).
+/// An integrator: advances `y` from `t0` to `t1` (y at `t1` itself, stepped to or
+/// interpolated).
 pub trait Integrator {
     type Workspace;
     /// A workspace for systems of dimension `dim` (allocate once, reuse).

@@ -313,22 +313,19 @@ fn dopri5_retries_a_step_whose_stage_fails_and_reports_the_cause_when_it_cannot(
     }
 }
 
-/// Dopri5 stepped through the [`Stepper`] trait past the output times (no stop time), its dense
-/// output between the step ends follows the exact solution to the tolerance's order, and its
-/// steps end where `integrate`'s land (a stop time) only at the stop.
-#[test]
-fn dopri5_dense_output_follows_the_oscillator_between_free_steps() {
+/// Dopri5 stepped through the [`Stepper`] trait past output times 0.01 apart (no stop time):
+/// the largest error of the dense output, of the step ends, the outputs inside a step, the
+/// steps.
+fn dense_output_errors<S: OdeSystem>(sys: &mut S) -> (f64, f64, usize, Stats) {
     let solver = Dopri5::with_tolerances(1e-8, 1e-10);
     let mut ws = solver.workspace(2);
-    solver
-        .start(&mut Oscillator, 0.0, &[1.0, 0.0], &mut ws)
-        .unwrap();
+    solver.start(sys, 0.0, &[1.0, 0.0], &mut ws).unwrap();
     let mut y = [0.0; 2];
     let (mut worst, mut worst_at_ends, mut inside) = (0.0f64, 0.0f64, 0);
     let mut next = 0.01;
     let error = |t: f64, y: &[f64]| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs());
     while ws.t() < 10.0 {
-        solver.step(&mut Oscillator, &mut ws).unwrap();
+        solver.step(sys, &mut ws).unwrap();
         ws.interpolate(ws.t(), &mut y);
         worst_at_ends = worst_at_ends.max(error(ws.t(), &y));
         while next <= ws.t() {
@@ -339,19 +336,71 @@ fn dopri5_dense_output_follows_the_oscillator_between_free_steps() {
         }
     }
     assert_eq!(ws.order(), 5);
+    // The polynomial meets the state at the step's end.
+    let mut before = [0.0; 2];
+    ws.interpolate(ws.t(), &mut y);
+    ws.interpolate(ws.t() - 1e-9, &mut before);
+    assert!((y[0] - before[0]).abs() < 1e-8 && (y[1] - before[1]).abs() < 1e-8);
+    (worst, worst_at_ends, inside, *ws.stats())
+}
+
+/// The dense output between Dopri5's step ends follows the exact solution as closely as the
+/// steps do.
+#[test]
+fn dopri5_dense_output_follows_the_oscillator_between_free_steps() {
+    let (worst, worst_at_ends, inside, stats) = dense_output_errors(&mut Oscillator);
     // The steps are longer than the outputs' spacing: most outputs fall inside a step.
-    assert!(ws.stats().accepted < 200, "{:?}", ws.stats());
+    assert!(stats.accepted < 200, "{stats:?}");
     assert!(inside > 900, "{inside} outputs inside steps");
     // As accurate between the step ends as at them (the global error dominates).
     assert!(
         worst < 1.5 * worst_at_ends,
         "dense output off by {worst:e}, the step ends by {worst_at_ends:e}"
     );
-    // The polynomial meets the state at the step's end.
-    let mut before = [0.0; 2];
-    ws.interpolate(ws.t(), &mut y);
-    ws.interpolate(ws.t() - 1e-9, &mut before);
-    assert!((y[0] - before[0]).abs() < 1e-8 && (y[1] - before[1]).abs() < 1e-8);
+}
+
+/// The oscillator until its first accepted step, ten times faster after it (the after-step
+/// hook says f changed, as a constraint partition that changes does).
+struct Switched {
+    after: bool,
+}
+impl OdeSystem for Switched {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        Oscillator.rhs(t, y, dy)?;
+        let rate = if self.after { 10.0 } else { 1.0 };
+        dy.iter_mut().for_each(|v| *v *= rate);
+        Ok(())
+    }
+    fn after_step(&mut self, _t: f64, _y: &mut [f64]) -> Result<bool, Infallible> {
+        self.after = true;
+        Ok(true)
+    }
+}
+
+/// Where f changed at a step's end, the dense output is still the step's own: the same as
+/// without the change, though the derivative there was evaluated again.
+#[test]
+fn dopri5_dense_output_is_the_steps_own_where_f_changed_at_its_end() {
+    fn mid_step<S: OdeSystem>(sys: &mut S) -> ([f64; 2], f64, Stats) {
+        let solver = Dopri5::with_tolerances(1e-8, 1e-10);
+        let mut ws = solver.workspace(2);
+        solver.start(sys, 0.0, &[1.0, 0.0], &mut ws).unwrap();
+        solver.step(sys, &mut ws).unwrap();
+        let mut y = [0.0; 2];
+        ws.interpolate(0.5 * ws.t(), &mut y);
+        (y, ws.t(), *ws.stats())
+    }
+    let (plain, t_plain, plain_stats) = mid_step(&mut Oscillator);
+    let (switched, t_switched, switched_stats) = mid_step(&mut Switched { after: false });
+    assert_eq!(t_plain, t_switched);
+    assert_eq!(switched_stats.evaluations, plain_stats.evaluations + 1);
+    assert_eq!(plain, switched);
+    let t = 0.5 * t_plain;
+    assert!((plain[0] - t.cos()).abs() < 1e-9, "{plain:?} at {t}");
 }
 
 /// The continuous extension is of order 4: over one step of size h from y(0) = (1, 0) its error
