@@ -103,11 +103,11 @@ fn dopri5_kepler_orbit_energy_and_period() {
 
 #[test]
 fn dopri5_reports_blow_up_with_time() {
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         max_steps: 10_000,
         h_min: 1e-10,
-        ..Dopri5::with_tolerances(1e-8, 1e-8)
-    };
+        ..StepControl::with_tolerances(1e-8, 1e-8)
+    });
     let mut ws = solver.workspace(1);
     let mut y = [1.0];
     let err = solver
@@ -120,10 +120,10 @@ fn dopri5_reports_blow_up_with_time() {
         e => panic!("unexpected {e}"),
     };
     assert!((t - 1.0).abs() < 1e-3, "failure at t = {t}");
-    let limited = Dopri5 {
+    let limited = Dopri5::new(StepControl {
         max_steps: 5,
-        ..Dopri5::with_tolerances(1e-10, 1e-10)
-    };
+        ..StepControl::with_tolerances(1e-10, 1e-10)
+    });
     let mut ws = limited.workspace(2);
     let mut y = [1.0, 0.0];
     let err = limited
@@ -158,13 +158,13 @@ fn rk4_is_fourth_order() {
 #[test]
 fn dopri5_fixed_step_global_order_is_five() {
     let error_at = |h: f64| {
-        let solver = Dopri5 {
+        let solver = Dopri5::new(StepControl {
             rtol: 1e6,
             atol: 1e6,
             h_init: Some(h),
             h_max: h,
-            ..Dopri5::default()
-        };
+            ..StepControl::default()
+        });
         let mut ws = solver.workspace(2);
         let mut y = [1.0, 0.0];
         let stats = solver
@@ -193,25 +193,31 @@ fn invalid_options_are_input_errors() {
     let d = Dopri5::default();
     let bad = [
         (
-            Dopri5 {
+            Dopri5::new(StepControl {
                 h_init: Some(0.0),
-                ..d
-            },
+                ..d.control
+            }),
             1.0,
         ),
         (
-            Dopri5 {
+            Dopri5::new(StepControl {
                 h_init: Some(f64::NAN),
-                ..d
-            },
+                ..d.control
+            }),
             1.0,
         ),
-        (Dopri5 { h_max: 0.0, ..d }, 1.0),
         (
-            Dopri5 {
+            Dopri5::new(StepControl {
+                h_max: 0.0,
+                ..d.control
+            }),
+            1.0,
+        ),
+        (
+            Dopri5::new(StepControl {
                 rtol: f64::NAN,
-                ..d
-            },
+                ..d.control
+            }),
             1.0,
         ),
         (d, f64::INFINITY),
@@ -273,10 +279,10 @@ impl OdeSystem for Fussy {
 
 #[test]
 fn dopri5_retries_a_step_whose_stage_fails_and_reports_the_cause_when_it_cannot() {
-    let solver = Dopri5 {
+    let solver = Dopri5::new(StepControl {
         h_init: Some(0.5),
-        ..Dopri5::with_tolerances(1e-10, 1e-12)
-    };
+        ..StepControl::with_tolerances(1e-10, 1e-12)
+    });
     let mut ws = solver.workspace(1);
     let mut sys = Fussy {
         last_accepted: 0.0,
@@ -304,5 +310,201 @@ fn dopri5_retries_a_step_whose_stage_fails_and_reports_the_cause_when_it_cannot(
             assert!(source.0 > 0.3, "{source}");
         }
         e => panic!("unexpected {e}"),
+    }
+}
+
+/// Dopri5 stepped through the [`Stepper`] trait past output times 0.01 apart (no stop time):
+/// the largest error of the dense output, of the step ends, the outputs inside a step, the
+/// steps.
+fn dense_output_errors<S: OdeSystem>(sys: &mut S) -> (f64, f64, usize, Stats) {
+    let solver = Dopri5::with_tolerances(1e-8, 1e-10);
+    let mut ws = solver.workspace(2);
+    solver.start(sys, 0.0, &[1.0, 0.0], &mut ws).unwrap();
+    let mut y = [0.0; 2];
+    let (mut worst, mut worst_at_ends, mut inside) = (0.0f64, 0.0f64, 0);
+    let mut next = 0.01;
+    let error = |t: f64, y: &[f64]| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs());
+    while ws.t() < 10.0 {
+        solver.step(sys, &mut ws).unwrap();
+        ws.interpolate(ws.t(), &mut y);
+        worst_at_ends = worst_at_ends.max(error(ws.t(), &y));
+        while next <= ws.t() {
+            ws.interpolate(next, &mut y);
+            worst = worst.max(error(next, &y));
+            inside += usize::from(next < ws.t());
+            next += 0.01;
+        }
+    }
+    assert_eq!(ws.order(), 5);
+    // The polynomial meets the state at the step's end.
+    let mut before = [0.0; 2];
+    ws.interpolate(ws.t(), &mut y);
+    ws.interpolate(ws.t() - 1e-9, &mut before);
+    assert!((y[0] - before[0]).abs() < 1e-8 && (y[1] - before[1]).abs() < 1e-8);
+    (worst, worst_at_ends, inside, *ws.stats())
+}
+
+/// The dense output between Dopri5's step ends follows the exact solution as closely as the
+/// steps do.
+#[test]
+fn dopri5_dense_output_follows_the_oscillator_between_free_steps() {
+    let (worst, worst_at_ends, inside, stats) = dense_output_errors(&mut Oscillator);
+    // The steps are longer than the outputs' spacing: most outputs fall inside a step.
+    assert!(stats.accepted < 200, "{stats:?}");
+    assert!(inside > 900, "{inside} outputs inside steps");
+    // As accurate between the step ends as at them (the global error dominates).
+    assert!(
+        worst < 1.5 * worst_at_ends,
+        "dense output off by {worst:e}, the step ends by {worst_at_ends:e}"
+    );
+}
+
+/// The oscillator until its first accepted step, ten times faster after it (the after-step
+/// hook says f changed, as a constraint partition that changes does).
+struct Switched {
+    after: bool,
+}
+impl OdeSystem for Switched {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Infallible> {
+        Oscillator.rhs(t, y, dy)?;
+        let rate = if self.after { 10.0 } else { 1.0 };
+        dy.iter_mut().for_each(|v| *v *= rate);
+        Ok(())
+    }
+    fn after_step(&mut self, _t: f64, _y: &mut [f64]) -> Result<bool, Infallible> {
+        self.after = true;
+        Ok(true)
+    }
+}
+
+/// Where f changed at a step's end, the dense output is still the step's own: the same as
+/// without the change, though the derivative there was evaluated again.
+#[test]
+fn dopri5_dense_output_is_the_steps_own_where_f_changed_at_its_end() {
+    fn mid_step<S: OdeSystem>(sys: &mut S) -> ([f64; 2], f64, Stats) {
+        let solver = Dopri5::with_tolerances(1e-8, 1e-10);
+        let mut ws = solver.workspace(2);
+        solver.start(sys, 0.0, &[1.0, 0.0], &mut ws).unwrap();
+        solver.step(sys, &mut ws).unwrap();
+        let mut y = [0.0; 2];
+        ws.interpolate(0.5 * ws.t(), &mut y);
+        (y, ws.t(), *ws.stats())
+    }
+    let (plain, t_plain, plain_stats) = mid_step(&mut Oscillator);
+    let (switched, t_switched, switched_stats) = mid_step(&mut Switched { after: false });
+    assert_eq!(t_plain, t_switched);
+    assert_eq!(switched_stats.evaluations, plain_stats.evaluations + 1);
+    assert_eq!(plain, switched);
+    let t = 0.5 * t_plain;
+    assert!((plain[0] - t.cos()).abs() < 1e-9, "{plain:?} at {t}");
+}
+
+/// The continuous extension is of order 4: over one step of size h from y(0) = (1, 0) its error
+/// at mid-step falls 2^5 = 32 times per halving of h (a local error of order h^5).
+#[test]
+fn dopri5_dense_output_is_of_order_four() {
+    let mid_step_error = |h: f64| {
+        let solver = Dopri5::new(StepControl {
+            rtol: 1e6,
+            atol: 1e6,
+            h_init: Some(h),
+            h_max: h,
+            ..StepControl::default()
+        });
+        let mut ws = solver.workspace(2);
+        solver
+            .start(&mut Oscillator, 0.0, &[1.0, 0.0], &mut ws)
+            .unwrap();
+        solver.step(&mut Oscillator, &mut ws).unwrap();
+        assert_eq!(ws.t(), h);
+        let mut y = [0.0; 2];
+        let t = 0.5 * h;
+        ws.interpolate(t, &mut y);
+        ((y[0] - t.cos()).powi(2) + (y[1] + t.sin()).powi(2)).sqrt()
+    };
+    let (e1, e2, e3) = (
+        mid_step_error(0.4),
+        mid_step_error(0.2),
+        mid_step_error(0.1),
+    );
+    for (coarse, fine) in [(e1, e2), (e2, e3)] {
+        let order = (coarse / fine).log2();
+        assert!(
+            (order - 5.0).abs() < 0.3,
+            "local order {order} (errors {coarse:e}, {fine:e})"
+        );
+    }
+}
+
+/// A step limit counts from a start: Dopri5 starts again at each `integrate` call, so pieces
+/// of fewer steps each pass where one call over the whole span does not.
+#[test]
+fn the_step_limit_counts_from_each_start() {
+    let limited = Dopri5::new(StepControl {
+        max_steps: 20,
+        ..StepControl::with_tolerances(1e-8, 1e-10)
+    });
+    let mut ws = limited.workspace(2);
+    let mut y = [1.0, 0.0];
+    assert!(matches!(
+        limited.integrate(&mut Oscillator, 0.0, 10.0, &mut y, &mut ws),
+        Err(IntegrateError::MaxSteps { steps: 20, .. })
+    ));
+    let mut ws = limited.workspace(2);
+    let mut y = [1.0, 0.0];
+    for k in 0..10 {
+        let stats = limited
+            .integrate(&mut Oscillator, k as f64, (k + 1) as f64, &mut y, &mut ws)
+            .unwrap();
+        assert!(stats.accepted + stats.rejected < 20, "{stats:?}");
+    }
+    assert!((y[0] - 10f64.cos()).abs() < 1e-6, "{y:?}");
+}
+
+/// The options both adaptive methods share are checked alike.
+#[test]
+fn a_step_control_that_cannot_work_is_an_input_error_for_both_methods() {
+    let d = StepControl::default();
+    for control in [
+        StepControl { safety: 0.0, ..d },
+        StepControl { safety: 1.5, ..d },
+        StepControl {
+            min_factor: 2.0,
+            ..d
+        },
+        StepControl {
+            max_factor: 0.5,
+            ..d
+        },
+        StepControl { max_steps: 0, ..d },
+        StepControl {
+            h_max: d.h_min,
+            ..d
+        },
+    ] {
+        let dopri5 = Dopri5::new(control);
+        let bdf = Bdf::new(control);
+        let mut y = [1.0, 0.0];
+        let is_input_error = |r: Result<Stats, IntegrateError<Infallible>>| {
+            matches!(r, Err(IntegrateError::InvalidInput { .. }))
+        };
+        assert!(is_input_error(dopri5.integrate(
+            &mut Oscillator,
+            0.0,
+            1.0,
+            &mut y,
+            &mut dopri5.workspace(2)
+        )));
+        assert!(is_input_error(bdf.integrate(
+            &mut Oscillator,
+            0.0,
+            1.0,
+            &mut y,
+            &mut bdf.workspace(2)
+        )));
     }
 }

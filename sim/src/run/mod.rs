@@ -73,6 +73,21 @@ pub struct RunReport {
 }
 
 impl RunReport {
+    /// The report before the run: nothing done yet.
+    fn new() -> RunReport {
+        RunReport {
+            status: RunStatus::Completed,
+            steady: None,
+            sim_s: 0.0,
+            wall_s: 0.0,
+            integrator: Stats::default(),
+            samples: 0,
+            max_constraint_residual: 0.0,
+            max_loop_residual: 0.0,
+            loop_iterations: 0,
+            vehicle_evaluations: 0,
+        }
+    }
     pub fn realtime_factor(&self) -> f64 {
         if self.wall_s > 0.0 {
             self.sim_s / self.wall_s
@@ -91,18 +106,7 @@ pub fn run(
     progress: &mut dyn FnMut(f64),
 ) -> RunReport {
     let start = Instant::now();
-    let mut report = RunReport {
-        status: RunStatus::Completed,
-        steady: None,
-        sim_s: 0.0,
-        wall_s: 0.0,
-        integrator: Stats::default(),
-        samples: 0,
-        max_constraint_residual: 0.0,
-        max_loop_residual: 0.0,
-        loop_iterations: 0,
-        vehicle_evaluations: 0,
-    };
+    let mut report = RunReport::new();
     let fail = |t: f64, cause: String| RunStatus::Failed { t, cause };
     let mut ws = match vehicle.workspace() {
         Ok(ws) => ws,
@@ -134,9 +138,11 @@ pub fn run(
     report
 }
 
-/// Integrates with the scenario's method: BDF steps freely and interpolates the outputs
-/// between its steps ([`interpolated`]), or evaluates the vehicle at each output time on its
-/// interpolated state (`OutputMode::Evaluated`); Dormand-Prince lands on each output time.
+/// Integrates with the scenario's method, through the stepping integrators' traits
+/// ([`crate::integrate::Stepper`]): BDF steps freely and interpolates the outputs between its
+/// steps ([`interpolated`]), or evaluates the vehicle at each output time on its interpolated
+/// state (`OutputMode::Evaluated`); Dormand-Prince lands on each output time and evaluates
+/// the vehicle there (its dense output is an order below its steps).
 fn integrate(
     scenario: &Scenario,
     vehicle: &Vehicle,
@@ -243,10 +249,7 @@ fn integrate_with<I: Integrator>(
     for k in 0..=output_intervals(scenario) {
         let t = output_time(scenario, k);
         if k > 0 {
-            let mut ode = VehicleOde {
-                vehicle,
-                ws: &mut *ws,
-            };
+            let mut ode = VehicleOde::new(vehicle, &mut *ws);
             match integrator.integrate(&mut ode, output_time(scenario, k - 1), t, y, &mut iw) {
                 Ok(stats) => out.report.integrator.add(&stats),
                 Err(e) => return failure(e),
