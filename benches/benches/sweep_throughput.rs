@@ -107,7 +107,7 @@ fn plan(settings: &Settings) -> Result<SweepPlan, String> {
         ..Default::default()
     };
     let models = ["bw", "bi", "ba"].map(String::from).to_vec();
-    SweepPlan::new(SweepDefinition::grid(models, vec![axis], base))
+    SweepPlan::new(SweepDefinition::grid(models, vec![axis], base)).map_err(|p| p.to_string())
 }
 
 /// In the worker process: runs the sweep with `jobs` threads and measures it.

@@ -75,7 +75,7 @@ fn static_equilibrium_carries_the_weight_by_hand() {
                     && e.flange.normal_force == 0.0
                     && e.groove.unwrap().normal_force == 0.0
             );
-            assert!((y[n + w.spin] * w.tread.radius - 7.0).abs() < 1e-12);
+            assert!((y[n + w.spin] * w.geometry.rolling_radius - 7.0).abs() < 1e-12);
             assert!(
                 (e.normal_force - expected).abs() < 1e-9 * weight,
                 "{model} {}: {} vs {expected}",
@@ -320,8 +320,8 @@ fn creep_forces_do_the_work_they_dissipate() {
             let (_, qd) = ws.state();
             let sensors = vehicle.sensors(&ws);
             let (mut generalised, mut at_contacts) = (0.0, 0.0);
-            for (w, e) in vehicle.wheels.iter().zip(&ws.wheels) {
-                let sensor = &sensors[w.tread.sensor];
+            for (tread, e) in vehicle.tread_wheels().iter().zip(&ws.wheels) {
+                let sensor = &sensors[tread.sensor];
                 let mut q = vec![0.0; n];
                 let (f, m, p) = (e.tread_force, e.tread_moment, e.kinematics.frame.point);
                 add_generalized_forces(sensor, p.into(), f.into(), m.into(), &mut q);
