@@ -11,15 +11,15 @@ use crate::track::{
 use crate::vehicle::{Vehicle, VehicleError, VehicleLayout, VehicleSettings, layout};
 
 /// The study's speed (m/s), physics.md 5.2.
-pub const STUDY_SPEED: f64 = 7.0;
+pub(crate) const STUDY_SPEED: f64 = 7.0;
 /// At least 8 s (physics.md 5.3): 1 s of straight, 1 s of transition, 6 s in the curve.
-pub const STUDY_DURATION: f64 = 8.0;
+pub(crate) const STUDY_DURATION: f64 = 8.0;
 /// Output every 1 ms of simulated time (the default).
-pub const STUDY_OUTPUT_STEP: f64 = 1e-3;
+pub(crate) const STUDY_OUTPUT_STEP: f64 = 1e-3;
 /// Default tolerances (docs/models.md, "Integration"; docs/performance.md has the
 /// work-precision measurements they were chosen from).
-pub const STUDY_RTOL: f64 = 1e-6;
-pub const STUDY_ATOL: f64 = 1e-8;
+pub(crate) const STUDY_RTOL: f64 = 1e-6;
+pub(crate) const STUDY_ATOL: f64 = 1e-8;
 
 /// Implicit (BDF, the default: the creep forces make the bogies stiff) or explicit
 /// (Dormand-Prince 5(4), the comparison).
@@ -31,7 +31,7 @@ pub enum Method {
 
 /// How the implicit integrator's outputs between its steps are formed (`run::interpolated`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OutputMode {
+pub(crate) enum OutputMode {
     /// The vehicle evaluated at each step's end, the wheel quantities at the output times
     /// interpolated between (the default: a fifth of the evaluations at 1 ms outputs).
     Interpolated,
@@ -46,7 +46,7 @@ pub struct Integration {
     pub rtol: f64,
     pub atol: f64,
     /// The implicit integrator's outputs (the explicit one lands on every output time).
-    pub outputs: OutputMode,
+    pub(crate) outputs: OutputMode,
 }
 
 impl Integration {
@@ -64,7 +64,7 @@ impl Integration {
             _ => "evaluated",
         }
     }
-    pub fn bdf(&self) -> Bdf {
+    pub(crate) fn bdf(&self) -> Bdf {
         Bdf::with_tolerances(self.rtol, self.atol)
     }
     pub fn dopri5(&self) -> Dopri5 {
@@ -73,7 +73,7 @@ impl Integration {
 }
 /// Smallest curve radius accepted (m): the track projection needs points closer to the centre
 /// line than the radius; the tightest tram curves are about 15 m.
-pub const MIN_CURVE_RADIUS: f64 = 10.0;
+pub(crate) const MIN_CURVE_RADIUS: f64 = 10.0;
 /// Track beyond the vehicle's last position (m), so that it never runs off the end.
 const TRACK_MARGIN: f64 = 30.0;
 
@@ -107,10 +107,10 @@ pub struct Scenario {
     pub curve: Side,
     pub output_step: f64,
     /// Model runtime parameters by name.
-    pub model_parameters: Vec<(String, f64)>,
+    pub(crate) model_parameters: Vec<(String, f64)>,
     pub contact: WheelRailModel,
     pub flange: FlangeParameters,
-    pub groove: Option<GrooveParameters>,
+    pub(crate) groove: Option<GrooveParameters>,
     pub integrator: Integration,
 }
 
@@ -361,7 +361,7 @@ impl Scenario {
 
 /// What a problem is about.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Subject {
+pub(crate) enum Subject {
     /// A setting of its own (`duration`, `output_step`: a flag, a key of a sweep file).
     Setting(&'static str),
     /// A runtime parameter of a model or of the scenario, by name (`--set NAME=VALUE`).
@@ -374,8 +374,8 @@ pub enum Subject {
 /// a sweep file each say it in their own words.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
-    pub subject: Subject,
-    pub message: String,
+    pub(crate) subject: Subject,
+    pub(crate) message: String,
 }
 
 impl Problem {

@@ -88,11 +88,11 @@ pub(super) struct Assembler {
     /// The stack's positions when Newton last converged there: the tangent predictor's base.
     converged: Stamp,
     /// [`super::ReducerStats::newton_iterations`].
-    pub newton_iterations: usize,
+    pub(crate) newton_iterations: usize,
 }
 
 impl Assembler {
-    pub fn new(m: usize, n: usize, position_tol: f64, max_iterations: usize) -> Self {
+    pub(crate) fn new(m: usize, n: usize, position_tol: f64, max_iterations: usize) -> Self {
         Assembler {
             position_tol,
             max_iterations,
@@ -106,7 +106,7 @@ impl Assembler {
     /// Newton with the constraints evaluated at (q, qd): the rates do not change Phi or Phi_q,
     /// and evaluating with the caller's rates lets the velocity assembly reuse the last
     /// evaluation (one constraint evaluation per state). On failure q is left as it was.
-    pub fn positions(
+    pub(crate) fn positions(
         &mut self,
         sys: &ConstrainedSystem,
         stack: &mut ConstraintStack,
@@ -223,7 +223,7 @@ impl Assembler {
     }
 
     /// Dependent rates from `Phi_u u' = -Phi_v v' - Phi_t`, the independent rates held fixed.
-    pub fn velocities(
+    pub(crate) fn velocities(
         &mut self,
         sys: &ConstrainedSystem,
         stack: &mut ConstraintStack,

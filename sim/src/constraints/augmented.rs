@@ -22,9 +22,9 @@ use nalgebra::DVector;
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Baumgarte {
     /// 1/s.
-    pub alpha: f64,
+    pub(crate) alpha: f64,
     /// 1/s.
-    pub beta: f64,
+    pub(crate) beta: f64,
 }
 
 /// How [`Augmented::project_velocities`] removes the constraint-violating part of q'.
@@ -39,16 +39,16 @@ pub enum VelocityProjection {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AugmentedOptions {
-    pub baumgarte: Baumgarte,
-    pub velocity_projection: VelocityProjection,
+    pub(crate) baumgarte: Baumgarte,
+    pub(crate) velocity_projection: VelocityProjection,
     /// Gauss-Newton position projection stops when `max |Phi_i| <= position_tol`.
-    pub position_tol: f64,
-    pub max_iterations: usize,
+    pub(crate) position_tol: f64,
+    pub(crate) max_iterations: usize,
     /// Phi_q is rank deficient when the pivot ratio of its row-equilibrated form exceeds this.
-    pub singular_condition: f64,
+    pub(crate) singular_condition: f64,
     /// [`AugmentedOde`](super::ode::AugmentedOde) projects the state after each step (off:
     /// only the Baumgarte terms hold the constraints).
-    pub project_after_step: bool,
+    pub(crate) project_after_step: bool,
 }
 
 impl Default for AugmentedOptions {
@@ -128,7 +128,7 @@ impl Augmented {
         })
     }
 
-    pub fn options(&self) -> &AugmentedOptions {
+    pub(crate) fn options(&self) -> &AugmentedOptions {
         &self.options
     }
     pub fn constraints(&self) -> &ConstraintStack {
@@ -241,7 +241,7 @@ impl Augmented {
     /// Gauss-Newton minimum-norm correction of q onto `Phi(q, t) = 0`:
     /// `q <- q - Phi_q^T (Phi_q Phi_q^T)^-1 Phi`, repeated to `position_tol` (row-scaled, which
     /// leaves the correction unchanged). On failure q is left as it was.
-    pub fn project_positions(
+    pub(crate) fn project_positions(
         &mut self,
         sys: &ConstrainedSystem,
         q: &mut [f64],
@@ -296,7 +296,7 @@ impl Augmented {
     }
 
     /// Project q' onto `Phi_q q' + Phi_t = 0` (metric from [`AugmentedOptions::velocity_projection`]).
-    pub fn project_velocities(
+    pub(crate) fn project_velocities(
         &mut self,
         sys: &ConstrainedSystem,
         q: &[f64],

@@ -26,11 +26,11 @@ use std::ops::Deref;
 pub(super) struct Generation {
     /// q, t, the driven values and the parameters: what Phi_q is a function of
     /// ([`super::ConstraintStack::positions_generation`]).
-    pub positions: u64,
+    pub(crate) positions: u64,
     /// The active rows and the coordinates' scales: the shape and scaling of the Jacobian.
-    pub layout: u64,
+    pub(crate) layout: u64,
     /// The partition ([`super::Partition::choices`]).
-    pub partition: usize,
+    pub(crate) partition: usize,
 }
 
 /// What a cached quantity is a function of; each level includes the ones before it.
@@ -70,19 +70,19 @@ pub(super) struct Stamp {
 }
 
 impl Stamp {
-    pub fn new(depends: Depends) -> Self {
+    pub(crate) fn new(depends: Depends) -> Self {
         Stamp { depends, at: None }
     }
     /// Computed at the inputs of `now`.
-    pub fn is_current(&self, now: Generation) -> bool {
+    pub(crate) fn is_current(&self, now: Generation) -> bool {
         self.at == Some(now.over(self.depends))
     }
     /// Record a computation at the inputs of `now`.
-    pub fn mark(&mut self, now: Generation) {
+    pub(crate) fn mark(&mut self, now: Generation) {
         self.at = Some(now.over(self.depends));
     }
     /// Before a computation that may fail half-way.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.at = None;
     }
 }
@@ -96,34 +96,34 @@ pub(super) struct Cached<T> {
 }
 
 impl<T> Cached<T> {
-    pub fn new(value: T, depends: Depends) -> Self {
+    pub(crate) fn new(value: T, depends: Depends) -> Self {
         Cached {
             value,
             stamp: Stamp::new(depends),
         }
     }
-    pub fn is_current(&self, now: Generation) -> bool {
+    pub(crate) fn is_current(&self, now: Generation) -> bool {
         self.stamp.is_current(now)
     }
     /// Recompute with `compute` unless current at `now`.
-    pub fn update(&mut self, now: Generation, compute: impl FnOnce(&mut T)) {
+    pub(crate) fn update(&mut self, now: Generation, compute: impl FnOnce(&mut T)) {
         if !self.is_current(now) {
             compute(&mut self.value);
             self.stamp.mark(now);
         }
     }
     /// Swap values with `other` (computed at `now`): a candidate factorisation adopted.
-    pub fn replace(&mut self, other: &mut T, now: Generation) {
+    pub(crate) fn replace(&mut self, other: &mut T, now: Generation) {
         std::mem::swap(&mut self.value, other);
         self.stamp.mark(now);
     }
     /// The value, to change an input it holds or to recompute it where that may fail:
     /// unstamped until [`Cached::mark`].
-    pub fn stale_mut(&mut self) -> &mut T {
+    pub(crate) fn stale_mut(&mut self) -> &mut T {
         self.stamp.clear();
         &mut self.value
     }
-    pub fn mark(&mut self, now: Generation) {
+    pub(crate) fn mark(&mut self, now: Generation) {
         self.stamp.mark(now);
     }
 }

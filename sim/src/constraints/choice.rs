@@ -48,13 +48,13 @@ pub(super) struct PartitionChoice {
     candidate_dependent: Vec<usize>,
     candidate_independent: Vec<usize>,
     /// [`super::ReducerStats::searches`] and [`super::ReducerStats::repartitions`].
-    pub searches: usize,
-    pub repartitions: usize,
+    pub(crate) searches: usize,
+    pub(crate) repartitions: usize,
 }
 
 impl PartitionChoice {
     /// For `m` rows over `n` coordinates (m < n), every row active.
-    pub fn new(m: usize, n: usize, options: &ReducerOptions) -> Self {
+    pub(crate) fn new(m: usize, n: usize, options: &ReducerOptions) -> Self {
         let with_capacity = |range: std::ops::Range<usize>| {
             let mut v = Vec::with_capacity(n);
             v.extend(range);
@@ -89,24 +89,24 @@ impl PartitionChoice {
         }
     }
 
-    pub fn partition(&self) -> &Partition {
+    pub(crate) fn partition(&self) -> &Partition {
         &self.partition
     }
     /// The scaled Jacobian: its active rows and coordinate scales at any time, its entries
     /// those of the last factorisation.
-    pub fn jac(&self) -> &ScaledJacobian {
+    pub(crate) fn jac(&self) -> &ScaledJacobian {
         &self.jac
     }
     /// Active rows.
-    pub fn rows(&self) -> usize {
+    pub(crate) fn rows(&self) -> usize {
         self.jac.m
     }
     /// Free coordinates left by the active rows.
-    pub fn free(&self) -> usize {
+    pub(crate) fn free(&self) -> usize {
         self.n - self.jac.m
     }
     /// The current inputs of the cache: the stack's positions, the layout, the partition.
-    pub fn now(&self, stack: &ConstraintStack) -> Generation {
+    pub(crate) fn now(&self, stack: &ConstraintStack) -> Generation {
         Generation {
             positions: stack.positions_generation,
             layout: self.layout,
@@ -114,24 +114,24 @@ impl PartitionChoice {
         }
     }
     /// Phi_u is factored at the stack's last evaluation, for the current partition.
-    pub fn factors_current(&self, stack: &ConstraintStack) -> bool {
+    pub(crate) fn factors_current(&self, stack: &ConstraintStack) -> bool {
         let now = self.now(stack);
         self.jac.is_current(now) && self.phi_u.is_current(now)
     }
     /// `Phi_u x = b` in place (`b` in active-row order, `x` in the order of the dependent
     /// coordinates).
-    pub fn solve(&self, b: &mut [f64]) {
+    pub(crate) fn solve(&self, b: &mut [f64]) {
         self.phi_u.solve(&self.jac, &self.partition.dependent, b);
     }
     /// `Phi_u^T x = b` in place (`b` in the order of the dependent coordinates, `x` in
     /// active-row order).
-    pub fn solve_transpose(&self, b: &mut [f64]) {
+    pub(crate) fn solve_transpose(&self, b: &mut [f64]) {
         self.phi_u
             .solve_transpose(&self.jac, &self.partition.dependent, b);
     }
 
     /// Keep these coordinates independent in every future choice; forces a new choice.
-    pub fn pin_independent(&mut self, coords: &[usize]) -> Result<(), ConstraintError> {
+    pub(crate) fn pin_independent(&mut self, coords: &[usize]) -> Result<(), ConstraintError> {
         if let Some(&c) = coords.iter().find(|&&c| c >= self.n) {
             return Err(ConstraintError::InvalidInput {
                 what: format!(
@@ -160,7 +160,7 @@ impl PartitionChoice {
     }
 
     /// Impose a partition (its independent coordinates).
-    pub fn set_partition(&mut self, independent: &[usize]) -> Result<(), ConstraintError> {
+    pub(crate) fn set_partition(&mut self, independent: &[usize]) -> Result<(), ConstraintError> {
         let k = self.free();
         let distinct = (0..self.n).filter(|j| independent.contains(j)).count();
         if independent.len() != k || distinct != k || independent.iter().any(|&c| c >= self.n) {
@@ -211,9 +211,10 @@ impl PartitionChoice {
         Ok(true)
     }
 
+    #[cfg(test)]
     /// The coordinates' characteristic scales (columns of the scaled Jacobian); forces a new
     /// choice.
-    pub fn set_coordinate_scales(&mut self, lengths: &[f64]) -> Result<(), ConstraintError> {
+    pub(crate) fn set_coordinate_scales(&mut self, lengths: &[f64]) -> Result<(), ConstraintError> {
         if lengths.len() != self.n || !lengths.iter().all(|l| l.is_finite() && *l > 0.0) {
             return Err(ConstraintError::InvalidInput {
                 what: format!(
@@ -234,13 +235,21 @@ impl PartitionChoice {
 
     /// Keep the partition or look for a better one (physics.md 4.3; bounds in
     /// [`ReducerOptions`]), leaving Phi_u factored at the stack's evaluation; returns kappa.
-    pub fn refresh(&mut self, stack: &ConstraintStack, t: f64) -> Result<f64, ConstraintError> {
+    pub(crate) fn refresh(
+        &mut self,
+        stack: &ConstraintStack,
+        t: f64,
+    ) -> Result<f64, ConstraintError> {
         let cond = self.kept_or_improved(stack, t)?;
         self.usable(t, cond)
     }
 
     /// Phi_u of the current partition factored at the stack's evaluation; returns kappa.
-    pub fn factored(&mut self, stack: &ConstraintStack, t: f64) -> Result<f64, ConstraintError> {
+    pub(crate) fn factored(
+        &mut self,
+        stack: &ConstraintStack,
+        t: f64,
+    ) -> Result<f64, ConstraintError> {
         let cond = self.factor_current(stack);
         self.usable(t, cond)
     }

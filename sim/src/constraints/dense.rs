@@ -8,12 +8,12 @@
 
 // The Cholesky kernels and their helpers live in model-api, where the default
 // `Dynamics::forward_dynamics` solves with them.
-pub use model_api::dense::{axpy_neg, cholesky, cholesky_solve, columns, dot};
+pub(crate) use model_api::dense::{axpy_neg, cholesky, cholesky_solve, columns, dot};
 
 /// LU factorisation with partial (row) pivoting of the n x n matrix `a`, in place:
 /// `P A = L U`, unit-diagonal L below the diagonal, U on and above. `piv[k]` is the row swapped
 /// with row k at step k. Returns `Err(k)` at the first exactly zero (or non-finite) pivot.
-pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
+pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
     for k in 0..n {
         let col = &a[k * n..(k + 1) * n];
         let (mut p, mut best) = (k, col[k].abs());
@@ -48,7 +48,7 @@ pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize
 }
 
 /// Solve `A x = b` in place with the factors of [`lu_factor`].
-pub fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     let b = &mut b[..n];
     for k in 0..n {
         b.swap(k, piv[k]);
@@ -67,7 +67,7 @@ pub fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
 }
 
 /// Solve `A^T x = b` in place with the factors of [`lu_factor`].
-pub fn lu_solve_transpose(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+pub(crate) fn lu_solve_transpose(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     let b = &mut b[..n];
     // A^T = U^T L^T P: solve U^T w = b, then L^T z = w, then x = P^T z.
     for i in 0..n {
@@ -84,7 +84,7 @@ pub fn lu_solve_transpose(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
 }
 
 /// 1-norm (largest column sum of absolute values) of the `rows x cols` column-major matrix `a`.
-pub fn norm1(a: &[f64], rows: usize, cols: usize) -> f64 {
+pub(crate) fn norm1(a: &[f64], rows: usize, cols: usize) -> f64 {
     if rows == 0 {
         return 0.0;
     }
@@ -98,7 +98,7 @@ pub fn norm1(a: &[f64], rows: usize, cols: usize) -> f64 {
 /// (Higham 2002, Algorithm 15.4 without the parallel restarts), at most 5 iterations and two
 /// solves each. A lower bound of the true norm, usually within a factor of 3 and often exact.
 /// `x` and `y` are scratch vectors of length at least n.
-pub fn inverse_norm1_estimate(
+pub(crate) fn inverse_norm1_estimate(
     lu: &[f64],
     n: usize,
     piv: &[usize],
@@ -154,7 +154,7 @@ pub fn inverse_norm1_estimate(
 
 /// No NaN or infinity in `v`: by the exponent bits, without an early exit, so that the test of
 /// a whole buffer vectorises (an evaluation checks a few thousand entries).
-pub fn all_finite(v: &[f64]) -> bool {
+pub(crate) fn all_finite(v: &[f64]) -> bool {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     let mut any = 0u64;
     for x in v {

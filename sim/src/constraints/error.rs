@@ -45,7 +45,7 @@ pub enum ConstraintError {
 
 impl ConstraintError {
     /// Newton did not converge; a non-finite residual is reported as infinite.
-    pub fn not_converged(t: f64, residual: f64, iterations: usize) -> Self {
+    pub(crate) fn not_converged(t: f64, residual: f64, iterations: usize) -> Self {
         ConstraintError::NotConverged {
             t,
             residual_norm: finite_or_infinite(residual),
@@ -53,7 +53,7 @@ impl ConstraintError {
         }
     }
     /// Newton diverged; a non-finite residual is reported as infinite.
-    pub fn diverged(t: f64, residual: f64, iterations: usize) -> Self {
+    pub(crate) fn diverged(t: f64, residual: f64, iterations: usize) -> Self {
         ConstraintError::Diverged {
             t,
             residual_norm: finite_or_infinite(residual),

@@ -27,7 +27,7 @@ mod assembly;
 mod augmented;
 mod cache;
 mod choice;
-pub mod dense;
+pub(crate) mod dense;
 mod error;
 pub mod ode;
 mod partition;
@@ -41,7 +41,6 @@ pub mod test_models;
 pub use assembly::{Assembly, TimeInputs};
 pub use augmented::{Augmented, AugmentedOptions, Baumgarte, VelocityProjection};
 pub use error::ConstraintError;
-pub use partition::Partition;
 pub use reducer::{Reducer, ReducerOptions, ReducerStats};
 pub use reduction::Reduced;
 pub use runtime::{

@@ -98,7 +98,7 @@ impl Formulation for Augmented {
 }
 
 /// Prescribed motion of the driven coordinates: writes `[value, rate, acceleration]` at `t`.
-pub type DriveFn<'a> = &'a dyn Fn(f64, &mut [[f64; 3]]);
+pub(crate) type DriveFn<'a> = &'a dyn Fn(f64, &mut [[f64; 3]]);
 
 /// The adaptor's inputs: sizes, buffers for q and q', the driven coordinates, the parameters
 /// (the model's defaults).
@@ -190,7 +190,8 @@ impl<'a, F: Formulation> ConstrainedOde<'a, F> {
             },
         }
     }
-    pub fn set_drive(&mut self, drive: DriveFn<'a>) {
+    #[cfg(test)]
+    pub(crate) fn set_drive(&mut self, drive: DriveFn<'a>) {
         self.frame.drive = Some(drive);
     }
 

@@ -7,37 +7,37 @@ use super::scaled::ScaledJacobian;
 
 /// Which coordinates are dependent (u) and which independent (v), in ascending order.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Partition {
-    pub dependent: Vec<usize>,
-    pub independent: Vec<usize>,
+pub(crate) struct Partition {
+    pub(crate) dependent: Vec<usize>,
+    pub(crate) independent: Vec<usize>,
     /// Conditioning measure kappa (docs/constraints.md) when this partition was chosen, or when
     /// the chooser last confirmed it as the best one.
-    pub condition_at_choice: f64,
+    pub(crate) condition_at_choice: f64,
     /// Time at which it was chosen (or last confirmed).
-    pub chosen_at: f64,
+    pub(crate) chosen_at: f64,
     /// How many times a partition has been chosen by this reducer (1 after the first choice);
     /// a confirmation of the current one is not a choice.
-    pub choices: usize,
+    pub(crate) choices: usize,
 }
 
 /// Outcome of the pivoted elimination when the Jacobian is rank deficient.
-pub struct RankDeficiency {
+pub(crate) struct RankDeficiency {
     /// Constraint equations in a linear dependency (indices of rows of the matrix given).
-    pub equations: Vec<usize>,
+    pub(crate) equations: Vec<usize>,
     /// Ratio of the first pivot to the largest remaining entry (infinite at an exact rank loss).
-    pub condition: f64,
+    pub(crate) condition: f64,
 }
 
 /// Scratch for [`Chooser::choose`], sized once for the largest matrix (m x n elimination
 /// matrix and m x m row-operation record, column-major).
-pub struct Chooser {
+pub(crate) struct Chooser {
     work: Vec<f64>,
     ops: Vec<f64>,
     chosen: Vec<bool>,
 }
 
 impl Chooser {
-    pub fn new(m: usize, n: usize) -> Self {
+    pub(crate) fn new(m: usize, n: usize) -> Self {
         Chooser {
             work: vec![0.0; m * n],
             ops: vec![0.0; m * m],
@@ -50,7 +50,7 @@ impl Chooser {
     /// `rank_tol` is the smallest accepted pivot relative to the first one; the rows are
     /// equilibrated, so this ratio does not depend on their units. The equations of a
     /// [`RankDeficiency`] are positions among the active rows.
-    pub fn choose(
+    pub(crate) fn choose(
         &mut self,
         jac: &ScaledJacobian,
         excluded: &[bool],

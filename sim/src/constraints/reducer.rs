@@ -22,24 +22,24 @@ use model_api::Inputs;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReducerOptions {
     /// Newton on Phi stops when `max |Phi_i| <= position_tol` (constraint units, m or rad).
-    pub position_tol: f64,
+    pub(crate) position_tol: f64,
     /// Newton iteration limit.
-    pub max_iterations: usize,
+    pub(crate) max_iterations: usize,
     /// Look for a better u when the conditioning measure kappa = ||A||_1 est ||A_u^-1||_1 of
     /// the scaled Jacobian A (docs/constraints.md) exceeds this factor times its value at the
     /// last choice ...
-    pub repartition_growth: f64,
+    pub(crate) repartition_growth: f64,
     /// ... or exceeds this absolute bound, whichever is smaller. When the best partition is
     /// already above this bound, only the growth factor applies (no search on every call).
-    pub repartition_condition: f64,
+    pub(crate) repartition_condition: f64,
     /// A Phi_u with kappa above this when it is chosen or confirmed (or a full-pivoting pivot
     /// ratio below its inverse) is a singular configuration.
-    pub singular_condition: f64,
+    pub(crate) singular_condition: f64,
 }
 
 impl ReducerOptions {
     /// Every bound must be a positive number (and the growth factor above 1).
-    pub fn check(&self) -> Result<(), ConstraintError> {
+    pub(crate) fn check(&self) -> Result<(), ConstraintError> {
         let o = self;
         let positive = |x: f64| x.is_finite() && x > 0.0;
         if positive(o.position_tol)
@@ -74,15 +74,15 @@ impl Default for ReducerOptions {
 /// Counters, for tests and diagnostics.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ReducerStats {
-    pub newton_iterations: usize,
+    pub(crate) newton_iterations: usize,
     /// Changes of partition forced by degrading conditioning (not the first choice).
     pub repartitions: usize,
     /// Searches for a better partition (each one pivoted elimination of the scaled Jacobian);
     /// a search that finds the current partition best changes nothing.
-    pub searches: usize,
+    pub(crate) searches: usize,
     /// Reduced mass matrices formed and factored (P^T M P, B, T, M~, Cholesky): one per new
     /// configuration, none for a change of the rates alone.
-    pub mass_reductions: usize,
+    pub(crate) mass_reductions: usize,
 }
 
 /// Workspace of the coordinate-partitioning reduction, sized once per (nq, m) for every row
@@ -120,7 +120,7 @@ impl Reducer {
         })
     }
 
-    pub fn partition(&self) -> &Partition {
+    pub(crate) fn partition(&self) -> &Partition {
         self.choice.partition()
     }
     pub fn independent(&self) -> &[usize] {
@@ -147,7 +147,7 @@ impl Reducer {
     }
     /// The constraint rows (and the sensors they read) at `x`, kept for the reduction there
     /// ([`Reducer::accelerations`] at the same `x` evaluates nothing again).
-    pub fn evaluate_constraints(
+    pub(crate) fn evaluate_constraints(
         &mut self,
         sys: &ConstrainedSystem,
         x: &Inputs,
@@ -181,12 +181,13 @@ impl Reducer {
         Ok(())
     }
 
+    #[cfg(test)]
     /// Characteristic scales of the coordinates: the change of each, in its own units, that
     /// counts as one unit of motion (default 1: a metre, a radian; 1000 for an angle in
     /// milliradians; 1 / L for an angle whose lever arm L turns its rows' metres into radians).
     /// They scale the columns of the Jacobian for the conditioning measure and the choice of u
     /// (docs/constraints.md), so that these do not depend on the coordinates' units.
-    pub fn set_coordinate_scales(&mut self, lengths: &[f64]) -> Result<(), ConstraintError> {
+    pub(crate) fn set_coordinate_scales(&mut self, lengths: &[f64]) -> Result<(), ConstraintError> {
         self.choice.set_coordinate_scales(lengths)
     }
 
@@ -205,8 +206,9 @@ impl Reducer {
             .positions(sys, stack, choice, q, &self.zero_rates, at)
     }
 
+    #[cfg(test)]
     /// Dependent rates from `Phi_u u' = -Phi_v v' - Phi_t`, the independent rates held fixed.
-    pub fn assemble_velocities(
+    pub(crate) fn assemble_velocities(
         &mut self,
         sys: &ConstrainedSystem,
         q: &[f64],
@@ -249,7 +251,7 @@ impl Reducer {
 
     /// [`Reducer::accelerations`] with `extra` generalised forces added to Q: external loads
     /// the model does not hold, such as wheel-rail contact forces mapped as J^T F.
-    pub fn accelerations_with(
+    pub(crate) fn accelerations_with(
         &mut self,
         sys: &ConstrainedSystem,
         x: &Inputs,
@@ -264,7 +266,11 @@ impl Reducer {
     /// and every factorisation depend on the state only and are kept, so this costs O(n m + k^2)
     /// rather than a new reduction: what a loop between contact forces and multipliers needs.
     /// Call after [`Reducer::accelerations`] or [`Reducer::accelerations_with`].
-    pub fn resolve_with(&mut self, t: f64, extra: &[f64]) -> Result<&Reduced, ConstraintError> {
+    pub(crate) fn resolve_with(
+        &mut self,
+        t: f64,
+        extra: &[f64],
+    ) -> Result<&Reduced, ConstraintError> {
         self.reduction
             .resolve_with(&self.stack, &self.choice, t, extra)
     }

@@ -67,12 +67,12 @@ pub(super) struct Reduction {
     prepared: Stamp,
     out: Reduced,
     /// [`super::ReducerStats::mass_reductions`].
-    pub mass_reductions: usize,
+    pub(crate) mass_reductions: usize,
 }
 
 impl Reduction {
     /// For `m` rows over `n` coordinates (m < n), every row active.
-    pub fn new(m: usize, n: usize) -> Self {
+    pub(crate) fn new(m: usize, n: usize) -> Self {
         let mut pool: Vec<(DMatrix<f64>, DVector<f64>)> = (0..=m)
             .map(|ma| (DMatrix::zeros(n - ma, n - ma), DVector::zeros(n - ma)))
             .collect();
@@ -110,17 +110,17 @@ impl Reduction {
     }
 
     /// The last outputs.
-    pub fn reduced(&self) -> &Reduced {
+    pub(crate) fn reduced(&self) -> &Reduced {
         &self.out
     }
 
     /// The state may change (an assembly): `resolve_with` is refused until the next `prepare`.
-    pub fn discard_state(&mut self) {
+    pub(crate) fn discard_state(&mut self) {
         self.prepared.clear();
     }
 
     /// The count of active rows goes from `old` to `new`: M~ and Q~ of that size swapped in.
-    pub fn resize(&mut self, old: usize, new: usize) {
+    pub(crate) fn resize(&mut self, old: usize, new: usize) {
         std::mem::swap(&mut self.out.m_reduced, &mut self.pool[old].0);
         std::mem::swap(&mut self.out.q_reduced, &mut self.pool[old].1);
         std::mem::swap(&mut self.out.m_reduced, &mut self.pool[new].0);
@@ -129,7 +129,7 @@ impl Reduction {
 
     /// The state-dependent part at `x`: constraints, M and Q, partition, B, T, M~ and its
     /// Cholesky factor (kept while the positions and the partition are), and a.
-    pub fn prepare(
+    pub(crate) fn prepare(
         &mut self,
         sys: &ConstrainedSystem,
         stack: &mut ConstraintStack,
@@ -169,7 +169,7 @@ impl Reduction {
     }
 
     /// Solve the prepared state with no extra forces.
-    pub fn solve_unloaded(
+    pub(crate) fn solve_unloaded(
         &mut self,
         choice: &PartitionChoice,
         t: f64,
@@ -179,7 +179,7 @@ impl Reduction {
     }
 
     /// Solve the prepared state again with `extra` forces: every factorisation is kept.
-    pub fn resolve_with(
+    pub(crate) fn resolve_with(
         &mut self,
         stack: &ConstraintStack,
         choice: &PartitionChoice,

@@ -18,25 +18,25 @@ use super::dense;
 use nalgebra::DMatrix;
 
 /// The scaled Jacobian of the active rows (buffers sized for all rows).
-pub struct ScaledJacobian {
+pub(crate) struct ScaledJacobian {
     /// Active rows and coordinates.
-    pub m: usize,
-    pub n: usize,
+    pub(crate) m: usize,
+    pub(crate) n: usize,
     /// Active rows as indices into the full constraint stack, ascending.
-    pub rows: Vec<usize>,
+    pub(crate) rows: Vec<usize>,
     /// `m x n` column-major.
-    pub a: Vec<f64>,
+    pub(crate) a: Vec<f64>,
     /// D_r, one per active row.
-    pub row_scale: Vec<f64>,
+    pub(crate) row_scale: Vec<f64>,
     /// D_c, one per coordinate.
-    pub col_scale: Vec<f64>,
+    pub(crate) col_scale: Vec<f64>,
     /// `||A||_1`.
-    pub norm1: f64,
+    pub(crate) norm1: f64,
 }
 
 impl ScaledJacobian {
     /// Every row of `m_all` active, unit coordinate lengths.
-    pub fn new(m_all: usize, n: usize) -> Self {
+    pub(crate) fn new(m_all: usize, n: usize) -> Self {
         ScaledJacobian {
             m: m_all,
             n,
@@ -49,7 +49,7 @@ impl ScaledJacobian {
     }
 
     /// Keep the rows with `active[i]` (length: all rows). Allocates nothing.
-    pub fn set_active(&mut self, active: &[bool]) {
+    pub(crate) fn set_active(&mut self, active: &[bool]) {
         self.rows.clear();
         self.rows.extend((0..active.len()).filter(|&i| active[i]));
         self.m = self.rows.len();
@@ -58,7 +58,7 @@ impl ScaledJacobian {
     /// Scale the active rows of `phi_q` (all rows x n) into `a`. Both passes run down
     /// `phi_q`'s columns (it is column-major), a row's largest scaled entry accumulated in its
     /// scale's slot.
-    pub fn load(&mut self, phi_q: &DMatrix<f64>) {
+    pub(crate) fn load(&mut self, phi_q: &DMatrix<f64>) {
         let (m, n) = (self.m, self.n);
         if m == 0 {
             self.norm1 = 0.0;
@@ -94,13 +94,13 @@ impl ScaledJacobian {
 
 /// LU factors of `A_u` (the dependent columns of the scaled Jacobian) and its conditioning
 /// measure `kappa = ||A||_1 est ||A_u^-1||_1`.
-pub struct FactoredPhiU {
+pub(crate) struct FactoredPhiU {
     m: usize,
     lu: Vec<f64>,
     piv: Vec<usize>,
     x: Vec<f64>,
     y: Vec<f64>,
-    pub condition: f64,
+    pub(crate) condition: f64,
     /// The A_u of the last estimate of `||A_u^-1||_1` (column-major), its order, and the
     /// estimate: nearby factorisations bound theirs from it (see [`FactoredPhiU::factor`]).
     reference: Vec<f64>,
@@ -116,7 +116,7 @@ pub struct FactoredPhiU {
 const CONDITION_REUSE: f64 = 0.1;
 
 impl FactoredPhiU {
-    pub fn new(m_all: usize) -> Self {
+    pub(crate) fn new(m_all: usize) -> Self {
         FactoredPhiU {
             m: 0,
             lu: vec![0.0; m_all * m_all],
@@ -139,7 +139,7 @@ impl FactoredPhiU {
     /// `||A_u^-1||_1`, so kappa is an estimate of cond_1, not a bound.
     ///
     /// Near the A_u of the last estimate the bound of [`CONDITION_REUSE`] takes its place.
-    pub fn factor(&mut self, jac: &ScaledJacobian, dependent: &[usize]) -> f64 {
+    pub(crate) fn factor(&mut self, jac: &ScaledJacobian, dependent: &[usize]) -> f64 {
         let m = jac.m;
         self.m = m;
         // ||A_u - A_u0||_1, the largest column sum (the bound holds for any two matrices of one
@@ -189,7 +189,7 @@ impl FactoredPhiU {
 
     /// `Phi_u x = b` in place: `b` in active-row order (constraint units), `x` in the order of
     /// `dependent` (coordinate units).
-    pub fn solve(&self, jac: &ScaledJacobian, dependent: &[usize], b: &mut [f64]) {
+    pub(crate) fn solve(&self, jac: &ScaledJacobian, dependent: &[usize], b: &mut [f64]) {
         let m = self.m;
         for (v, s) in b[..m].iter_mut().zip(&jac.row_scale) {
             *v *= s;
@@ -201,7 +201,7 @@ impl FactoredPhiU {
     }
 
     /// `Phi_u^T x = b` in place: `b` in the order of `dependent`, `x` in active-row order.
-    pub fn solve_transpose(&self, jac: &ScaledJacobian, dependent: &[usize], b: &mut [f64]) {
+    pub(crate) fn solve_transpose(&self, jac: &ScaledJacobian, dependent: &[usize], b: &mut [f64]) {
         let m = self.m;
         for (v, &j) in b[..m].iter_mut().zip(dependent) {
             *v *= jac.col_scale[j];
@@ -215,7 +215,7 @@ impl FactoredPhiU {
     /// Cold path: the active rows (as stack rows) in a near linear dependency, from a near left
     /// null vector of A_u (two steps of inverse iteration on A_u^T). All rows when the factors
     /// are unusable.
-    pub fn dependent_rows(&self, jac: &ScaledJacobian) -> Vec<usize> {
+    pub(crate) fn dependent_rows(&self, jac: &ScaledJacobian) -> Vec<usize> {
         let m = self.m;
         if !self.condition.is_finite() {
             return jac.rows.clone();

@@ -11,8 +11,8 @@ use nalgebra::{DMatrix, DVector};
 /// own (the "Model" of the Model/Data split; the reducer's buffers are the "Data").
 #[derive(Clone, Copy)]
 pub struct ConstrainedSystem<'a> {
-    pub model: &'a dyn Dynamics,
-    pub runtime: &'a [&'a dyn RuntimeConstraint],
+    pub(crate) model: &'a dyn Dynamics,
+    pub(crate) runtime: &'a [&'a dyn RuntimeConstraint],
 }
 
 impl<'a> ConstrainedSystem<'a> {
@@ -25,11 +25,11 @@ impl<'a> ConstrainedSystem<'a> {
     pub fn with_runtime(model: &'a dyn Dynamics, runtime: &'a [&'a dyn RuntimeConstraint]) -> Self {
         ConstrainedSystem { model, runtime }
     }
-    pub fn nq(&self) -> usize {
+    pub(crate) fn nq(&self) -> usize {
         self.model.info().nq()
     }
     /// Checks the runtime constraints against the model (see [`RuntimeConstraint::check`]).
-    pub fn check(&self) -> Result<(), ConstraintError> {
+    pub(crate) fn check(&self) -> Result<(), ConstraintError> {
         let info = self.model.info();
         for c in self.runtime {
             c.check(info)
@@ -38,7 +38,7 @@ impl<'a> ConstrainedSystem<'a> {
         Ok(())
     }
     /// Total number of constraint equations: model rows, then runtime rows.
-    pub fn constraint_count(&self) -> usize {
+    pub(crate) fn constraint_count(&self) -> usize {
         self.model.constraint_count() + self.runtime.iter().map(|c| c.count()).sum::<usize>()
     }
 }
@@ -107,8 +107,8 @@ impl LastInputs {
 
 /// Evaluated constraints `Phi, Phi_q, Phi_t, gamma` of a [`ConstrainedSystem`] (all rows).
 pub struct ConstraintStack {
-    pub n: usize,
-    pub m: usize,
+    pub(crate) n: usize,
+    pub(crate) m: usize,
     m_model: usize,
     model_eval: ConstraintEval,
     rt_phi: Vec<f64>,
@@ -118,16 +118,16 @@ pub struct ConstraintStack {
     sensors: Vec<SensorKinematics>,
     pub phi: DVector<f64>,
     pub phi_q: DMatrix<f64>,
-    pub phi_t: DVector<f64>,
-    pub gamma: DVector<f64>,
+    pub(crate) phi_t: DVector<f64>,
+    pub(crate) gamma: DVector<f64>,
     last: LastInputs,
     /// Changes whenever Phi_q may have changed (new positions, or a failed evaluation): what a
     /// factorisation of Phi_q's columns is keyed on.
-    pub positions_generation: u64,
+    pub(crate) positions_generation: u64,
 }
 
 impl ConstraintStack {
-    pub fn new(sys: &ConstrainedSystem) -> Self {
+    pub(crate) fn new(sys: &ConstrainedSystem) -> Self {
         let n = sys.nq();
         let m_model = sys.model.constraint_count();
         let m = sys.constraint_count();
@@ -164,27 +164,31 @@ impl ConstraintStack {
     /// The sensors of the last evaluation if it was a whole one at `x` (empty when no runtime
     /// constraint reads sensors): a caller that needs them at that state need not evaluate them
     /// again.
-    pub fn sensors_at(&self, x: &Inputs) -> Option<&[SensorKinematics]> {
+    pub(crate) fn sensors_at(&self, x: &Inputs) -> Option<&[SensorKinematics]> {
         (self.last.covers(x, Level::Acceleration) && !self.sensors.is_empty())
             .then_some(&self.sensors[..])
     }
 
     /// Positions and time of the last evaluation, if it succeeded and had these parameters:
     /// the state that `phi_q` and `phi_t` belong to.
-    pub fn evaluated_positions(&self, params: &[f64]) -> Option<(&[f64], f64)> {
+    pub(crate) fn evaluated_positions(&self, params: &[f64]) -> Option<(&[f64], f64)> {
         (self.last.valid && self.last.params == params).then_some((&self.last.q[..], self.last.t))
     }
 
     /// Evaluate every row at `x`, `gamma` too (nothing to do if `x` is the last evaluation's
     /// inputs). Allocates nothing.
-    pub fn evaluate(&mut self, sys: &ConstrainedSystem, x: &Inputs) -> Result<(), ConstraintError> {
+    pub(crate) fn evaluate(
+        &mut self,
+        sys: &ConstrainedSystem,
+        x: &Inputs,
+    ) -> Result<(), ConstraintError> {
         self.evaluate_to(sys, x, Level::Acceleration)
     }
 
     /// Evaluate `Phi`, `Phi_q` and `Phi_t` at `x`, what an assembly reads; `gamma` is NaN
     /// after it unless the last evaluation was a whole one at `x`. The generated kernels of
     /// this level leave out the velocity products (a third to a half of the work).
-    pub fn evaluate_to_velocity(
+    pub(crate) fn evaluate_to_velocity(
         &mut self,
         sys: &ConstrainedSystem,
         x: &Inputs,
@@ -325,15 +329,15 @@ fn rows_into(dst: &mut DMatrix<f64>, first: usize, src: &[f64]) {
 
 /// Mass matrix and right-hand side `Q - bias` of a model at a state, in nalgebra buffers.
 pub struct MassAndForces {
-    pub mass: DMatrix<f64>,
+    pub(crate) mass: DMatrix<f64>,
     /// `Q - bias` (physics.md 4.3 calls it Q).
-    pub rhs: DVector<f64>,
+    pub(crate) rhs: DVector<f64>,
     bias: Vec<f64>,
     forces: Vec<f64>,
 }
 
 impl MassAndForces {
-    pub fn new(n: usize) -> Self {
+    pub(crate) fn new(n: usize) -> Self {
         MassAndForces {
             mass: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
@@ -342,7 +346,11 @@ impl MassAndForces {
         }
     }
 
-    pub fn evaluate(&mut self, model: &dyn Dynamics, x: &Inputs) -> Result<(), ConstraintError> {
+    pub(crate) fn evaluate(
+        &mut self,
+        model: &dyn Dynamics,
+        x: &Inputs,
+    ) -> Result<(), ConstraintError> {
         // M is symmetric with both triangles written, so its row-major layout is nalgebra's
         // column-major one: the model writes straight into the matrix.
         model.mass_matrix_and_bias(x, self.mass.as_mut_slice(), &mut self.bias);

@@ -44,7 +44,7 @@ pub struct CreepForces {
 }
 
 impl CreepForces {
-    pub fn tangential_magnitude(&self) -> f64 {
+    pub(crate) fn tangential_magnitude(&self) -> f64 {
         self.fx.hypot(self.fy)
     }
 }
@@ -64,8 +64,9 @@ pub enum CreepModel {
 }
 
 impl CreepModel {
+    #[cfg(test)]
     /// Every law, for tests and comparisons that run them all.
-    pub const ALL: [CreepModel; 4] = [
+    pub(crate) const ALL: [CreepModel; 4] = [
         CreepModel::Linear,
         CreepModel::Saturated,
         CreepModel::ShenHedrickElkins,
@@ -80,25 +81,25 @@ pub struct ContactPatch {
     pub ellipse: ContactEllipse,
     pub coefficients: KalkerCoefficients,
     /// G (Pa).
-    pub shear_modulus: f64,
+    pub(crate) shear_modulus: f64,
     /// N (N), positive.
-    pub normal_load: f64,
+    pub(crate) normal_load: f64,
     /// f, the tread friction coefficient.
-    pub friction: f64,
+    pub(crate) friction: f64,
 }
 
 /// Result of a saturated law: the forces and the saturation measure `u = F_R' / (f N)`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SaturatedForces {
-    pub forces: CreepForces,
+    pub(crate) forces: CreepForces,
     /// Linear resultant over the friction limit, u = F_R' / (f N).
-    pub u: f64,
+    pub(crate) u: f64,
     /// F_R / F_R', the factor that scales the linear resultant (1 at u = 0).
-    pub reduction: f64,
+    pub(crate) reduction: f64,
 }
 
 /// Kalker's linear theory (Kalker 1967, 1990; physics.md 3.2).
-pub fn linear_forces(patch: &ContactPatch, creepage: Creepage) -> CreepForces {
+pub(crate) fn linear_forces(patch: &ContactPatch, creepage: Creepage) -> CreepForces {
     let c = patch.ellipse.c();
     let g = patch.shear_modulus;
     let KalkerCoefficients { c11, c22, c23, c33 } = patch.coefficients;
@@ -115,7 +116,7 @@ pub fn linear_forces(patch: &ContactPatch, creepage: Creepage) -> CreepForces {
 /// The saturation curve of White et al. / Garg and Dukkipati: `F_R / (f N)` as a function of
 /// `u = F_R' / (f N)`: `u - u^2/3 + u^3/27 = 1 - (1 - u/3)^3` for `u <= 3`, 1 beyond. Its value
 /// and slope are continuous at u = 3 (slope 0 there), and it never exceeds 1.
-pub fn saturation_ratio(u: f64) -> f64 {
+pub(crate) fn saturation_ratio(u: f64) -> f64 {
     if u >= 3.0 {
         1.0
     } else {
@@ -134,7 +135,7 @@ fn reduction_factor(u: f64) -> f64 {
 }
 
 /// u = F_R' / (f N) of the linear forces (infinite without friction or load).
-pub fn saturation_measure(patch: &ContactPatch, linear: &CreepForces) -> f64 {
+pub(crate) fn saturation_measure(patch: &ContactPatch, linear: &CreepForces) -> f64 {
     let limit = patch.friction * patch.normal_load;
     if limit > 0.0 {
         linear.tangential_magnitude() / limit
@@ -146,7 +147,7 @@ pub fn saturation_measure(patch: &ContactPatch, linear: &CreepForces) -> f64 {
 /// Shen-Hedrick-Elkins (1983): both tangential components scaled by `F_R / F_R'`, the spin
 /// moment scaled by the same factor (so that it stays bounded at large spin; the same choice
 /// as the reference's `she_Mz` column).
-pub fn shen_hedrick_elkins(patch: &ContactPatch, creepage: Creepage) -> SaturatedForces {
+pub(crate) fn shen_hedrick_elkins(patch: &ContactPatch, creepage: Creepage) -> SaturatedForces {
     let linear = linear_forces(patch, creepage);
     let u = saturation_measure(patch, &linear);
     let reduction = if u.is_finite() {
@@ -180,7 +181,7 @@ pub fn shen_hedrick_elkins(patch: &ContactPatch, creepage: Creepage) -> Saturate
 ///
 /// The spin moment is scaled by `F_R / F_R'` (the same factor as the resultant), a choice: the
 /// study keeps it linear, which is unbounded at large spin.
-pub fn white_garg_dukkipati(patch: &ContactPatch, creepage: Creepage) -> SaturatedForces {
+pub(crate) fn white_garg_dukkipati(patch: &ContactPatch, creepage: Creepage) -> SaturatedForces {
     let linear = linear_forces(patch, creepage);
     let u = saturation_measure(patch, &linear);
     if !u.is_finite() {

@@ -60,7 +60,7 @@ impl Default for FastsimSettings {
 
 /// FASTSIM forces of the rail on the wheel, in the contact frame (same sign convention as
 /// [`super::creep::linear_forces`]).
-pub fn fastsim(
+pub(crate) fn fastsim(
     patch: &ContactPatch,
     creepage: Creepage,
     settings: &FastsimSettings,

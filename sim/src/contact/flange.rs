@@ -68,11 +68,11 @@ use model_api::trig::sin_cos;
 use nalgebra::Vector3;
 
 /// Flange slope delta (rad), physics.md 5.2 (77.5 deg).
-pub const FLANGE_ANGLE: f64 = 1.3526;
+pub(crate) const FLANGE_ANGLE: f64 = 1.3526;
 /// Flange-to-gauge-face play on each side (m), physics.md 5.2.
 pub const FLANGE_CLEARANCE: f64 = 0.0035;
 /// Flange friction coefficient mu, physics.md 5.3.
-pub const FLANGE_FRICTION: f64 = 0.3;
+pub(crate) const FLANGE_FRICTION: f64 = 0.3;
 /// Lateral rail stiffness k_r (N/m) of the rail on its fastenings. No published value was found
 /// for a grooved tram rail: Garg and Dukkipati's typical values are not in the stored corpora
 /// (reference/typical_parameters.csv: NOT FOUND), and searches of the public corpora for a tram
@@ -81,26 +81,26 @@ pub const FLANGE_FRICTION: f64 = 0.3;
 /// "Defaults"). 1.5e7 N/m is of the order used for the lateral rail (flange) stiffness in
 /// wheelset flange-contact models (1e7 to 2e7 N/m). A runtime parameter
 /// ([`FlangeParameters::rail_stiffness`]); revise when a source is read.
-pub const RAIL_LATERAL_STIFFNESS: f64 = 1.5e7;
+pub(crate) const RAIL_LATERAL_STIFFNESS: f64 = 1.5e7;
 /// Lateral rail damping c_r (N s/m). Not found either (see [`RAIL_LATERAL_STIFFNESS`]);
 /// 1.0e5 N s/m gives the massless rail a time constant c_r / k_r of 6.7 ms, short against the
 /// curving transients. A runtime parameter ([`FlangeParameters::rail_damping`]).
-pub const RAIL_LATERAL_DAMPING: f64 = 1.0e5;
+pub(crate) const RAIL_LATERAL_DAMPING: f64 = 1.0e5;
 /// Penetration over which the dash-pot is ramped in (m): 0.1 mm, 1.5 kN of spring force.
-pub const DAMPING_RAMP_DEPTH: f64 = 1.0e-4;
+pub(crate) const DAMPING_RAMP_DEPTH: f64 = 1.0e-4;
 /// Sliding-speed regularisation v_eps of the flange friction (m/s). Flange sliding speeds in the
 /// study's curve are of order 0.1 m/s (V h / r0 plus the lateral rate), so 1 cm/s keeps the
 /// friction fully developed there while staying smooth through zero.
-pub const FLANGE_SLIDING_REGULARISATION: f64 = 0.01;
+pub(crate) const FLANGE_SLIDING_REGULARISATION: f64 = 0.01;
 /// Depth of the flange contact below the rail crown, h (m): the rail head's gauge corner region;
 /// an assumed typical value (not in the study).
-pub const FLANGE_CONTACT_DEPTH: f64 = 0.010;
+pub(crate) const FLANGE_CONTACT_DEPTH: f64 = 0.010;
 /// Flange height H_f (m), radial from the running circle to the flange tip. The study does not
 /// give it; tram wheels have shallow flanges (the BOStrab guidance regulations, SpR 2004, bound
 /// the flange height h against the groove depth T of the grooved rail; their limit values were
 /// not read): 20 mm is taken as a typical tram flange. A named parameter
 /// ([`FlangeParameters::height`]).
-pub const FLANGE_HEIGHT: f64 = 0.020;
+pub(crate) const FLANGE_HEIGHT: f64 = 0.020;
 /// Groove clearance on the flange's inner (back) side (m). The study leaves it open; the groove
 /// width of the EN 14811 grooved rails (59R2 = Ri59N, 60R2 = Ri60N) was not found in the
 /// reference (typical_parameters.csv), so this is an estimate: a groove of about 36 to 42 mm
@@ -117,21 +117,21 @@ pub struct FlangeParameters {
     /// Cone slope delta of the flange face (rad).
     pub angle: f64,
     /// Lateral play before contact (m).
-    pub clearance: f64,
+    pub(crate) clearance: f64,
     /// w: lateral offset of the contact circle from the running circle, towards the flange (m).
-    pub contact_offset: f64,
+    pub(crate) contact_offset: f64,
     /// h: the contact circle's radius exceeds the rolling radius by this (m).
-    pub contact_depth: f64,
+    pub(crate) contact_depth: f64,
     /// H_f: the flange tip's radius exceeds the rolling radius by this (m); a wheel lifted so
     /// far that the tip is above the rail crown has no flange (or groove) contact.
-    pub height: f64,
+    pub(crate) height: f64,
     /// k_r, lateral rail stiffness (N/m).
     pub rail_stiffness: f64,
     /// c_r, lateral rail damping (N s/m).
     pub rail_damping: f64,
-    pub damping_ramp_depth: f64,
+    pub(crate) damping_ramp_depth: f64,
     pub friction: f64,
-    pub sliding_regularisation_speed: f64,
+    pub(crate) sliding_regularisation_speed: f64,
 }
 
 impl Default for FlangeParameters {
@@ -156,12 +156,12 @@ impl Default for FlangeParameters {
 
 /// The groove (inner, check-face) contact on the flange's back.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GrooveParameters {
+pub(crate) struct GrooveParameters {
     /// Cone slope of the flange's back (rad); taken equal to the front (a symmetric flange).
-    pub back_angle: f64,
-    pub clearance: f64,
+    pub(crate) back_angle: f64,
+    pub(crate) clearance: f64,
     /// Lateral offset of the back contact circle from the running circle (m).
-    pub contact_offset: f64,
+    pub(crate) contact_offset: f64,
 }
 
 impl Default for GrooveParameters {
@@ -176,7 +176,7 @@ impl Default for GrooveParameters {
 
 /// Which face of the flange.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FlangeFace {
+pub(crate) enum FlangeFace {
     /// Gauge side: touches the rail head's gauge face (wheel moving outwards).
     Gauge,
     /// Back: touches the groove's check face (wheel moving inwards).
@@ -186,42 +186,43 @@ pub enum FlangeFace {
 /// One flange (or groove) contact evaluation, ground frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlangeContact {
-    pub face: FlangeFace,
+    pub(crate) face: FlangeFace,
     /// Candidate contact point on the wheel.
-    pub point: Vector3<f64>,
+    pub(crate) point: Vector3<f64>,
     /// Arc length of the contact point along the track (the foot of `point`).
-    pub s: f64,
+    pub(crate) s: f64,
     /// Unit normal of the contact, from the rail into the wheel (the direction of the normal force
     /// on the wheel).
-    pub normal: Vector3<f64>,
+    pub(crate) normal: Vector3<f64>,
     /// Lateral gap to the rail face (m); negative = penetration.
-    pub gap: f64,
+    pub(crate) gap: f64,
     /// Time derivative of `gap` under the wheel's motion (m/s).
-    pub gap_rate: f64,
+    pub(crate) gap_rate: f64,
     /// Lead of the contact point ahead of the axle, along the wheel's forward direction (m).
-    pub lead: f64,
+    pub(crate) lead: f64,
     /// How far the flange tip reaches below the rail crown at the contact (m): the flange height
     /// less the wheel's lift there. `<= 0`: the flange is above the rail (wheel lifted past its
     /// flange: derailed), and the contact carries no force whatever the gap.
-    pub tip_depth: f64,
+    pub(crate) tip_depth: f64,
     /// Normal force magnitude (N), >= 0.
     pub normal_force: f64,
     /// Sliding velocity of the wheel over the rail at the point, tangent-plane part (m/s).
-    pub sliding_velocity: Vector3<f64>,
+    pub(crate) sliding_velocity: Vector3<f64>,
     /// Total force of the rail on the wheel at `point` (normal + friction), N.
-    pub force: Vector3<f64>,
+    pub(crate) force: Vector3<f64>,
 }
 
 impl FlangeContact {
+    #[cfg(test)]
     /// The wheel is lifted so far that its flange tip is above the rail's crown
     /// (`tip_depth <= 0`): no flange contact is possible; the wheel has left the rail.
-    pub fn flange_above_rail(&self) -> bool {
+    pub(crate) fn flange_above_rail(&self) -> bool {
         self.tip_depth <= 0.0
     }
 }
 
 /// Normal force law of the laterally moving rail (see the module documentation).
-pub fn rail_normal_force(
+pub(crate) fn rail_normal_force(
     penetration: f64,
     penetration_rate: f64,
     parameters: &FlangeParameters,
@@ -235,7 +236,7 @@ pub fn rail_normal_force(
 }
 
 /// Regularised Coulomb friction against `sliding` (tangent-plane velocity).
-pub fn flange_friction(
+pub(crate) fn flange_friction(
     normal_force: f64,
     sliding: &Vector3<f64>,
     parameters: &FlangeParameters,
@@ -246,8 +247,9 @@ pub fn flange_friction(
     -(parameters.friction * normal_force / speed) * sliding
 }
 
+#[cfg(test)]
 /// Evaluate one face of the flange of a wheel of rolling radius `wheel_radius` on the `side` rail.
-pub fn flange_contact(
+pub(crate) fn flange_contact(
     wheel: &WheelState,
     wheel_radius: f64,
     track: &Track,
@@ -426,7 +428,7 @@ fn contact_point_velocity(
 /// [`flange_contact`] for a wheel whose arc length along the track is known to within a metre
 /// (`s_hint`, e.g. that of its tread contact), which spares the search of the whole track.
 #[allow(clippy::too_many_arguments)]
-pub fn flange_contact_near(
+pub(crate) fn flange_contact_near(
     wheel: &WheelState,
     s_hint: f64,
     wheel_radius: f64,

@@ -19,19 +19,19 @@ use nalgebra::Vector3;
 
 /// A face is evaluated exactly when its bound is below this (m): a millimetre, a few times
 /// what the bound loses over one integration step of the study.
-pub const SKIP_MARGIN: f64 = 1e-3;
+pub(crate) const SKIP_MARGIN: f64 = 1e-3;
 /// The face's points lie within this of the wheel centre (m): the study's 0.32 m wheels with
 /// 0.02 m flanges, the contact circle within 0.1 m of the centre plane, rounded up.
-pub const FACE_REACH: f64 = 0.5;
+pub(crate) const FACE_REACH: f64 = 0.5;
 /// The contact point's lead ahead of the axle and the tread contact's offset from the centre
 /// stay within this (m): a change of curvature dk bends the rail there by at most
 /// `LEAD_REACH^2 / 2 * dk` laterally.
-pub const LEAD_REACH: f64 = 0.3;
+pub(crate) const LEAD_REACH: f64 = 0.3;
 
 /// A wheel's pose relative to the track: its centre's offsets (tangent, lateral, up) and its
 /// axle in the track frame, and the track's curvature there.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PoseOnTrack {
+pub(crate) struct PoseOnTrack {
     centre: Vector3<f64>,
     axle: Vector3<f64>,
     curvature: f64,
@@ -39,7 +39,7 @@ pub struct PoseOnTrack {
 
 impl PoseOnTrack {
     /// `wheel` in the track frame `frame` (at an arc length near the wheel's).
-    pub fn new(wheel: &WheelState, frame: &TrackFrame) -> Self {
+    pub(crate) fn new(wheel: &WheelState, frame: &TrackFrame) -> Self {
         let in_frame = |v: Vector3<f64>| {
             Vector3::new(
                 v.dot(&frame.tangent),
@@ -57,16 +57,16 @@ impl PoseOnTrack {
 
 /// A face's exact evaluation at a pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GapReference {
-    pub pose: PoseOnTrack,
-    pub contact: FlangeContact,
+pub(crate) struct GapReference {
+    pub(crate) pose: PoseOnTrack,
+    pub(crate) contact: FlangeContact,
 }
 
 impl GapReference {
     /// The face at `now` without its exact geometry, if the bound there is above
     /// [`SKIP_MARGIN`]: the reference's evaluation with the bound for its gap (its force was
     /// zero, the gap then being larger still; the other fields are the reference's).
-    pub fn contact_at(&self, now: &PoseOnTrack) -> Option<FlangeContact> {
+    pub(crate) fn contact_at(&self, now: &PoseOnTrack) -> Option<FlangeContact> {
         let bound = self.lower_bound(now);
         (bound > SKIP_MARGIN).then_some(FlangeContact {
             gap: bound,
@@ -80,7 +80,7 @@ impl GapReference {
     /// one); a move along the track by at most a tenth (the rail's turning over it, below
     /// 0.02 rad per metre in the study's 50 m curve, at the face's reach); a turn of the axle by
     /// the face's reach; a change of curvature by the rail's bend over the lead.
-    pub fn lower_bound(&self, now: &PoseOnTrack) -> f64 {
+    pub(crate) fn lower_bound(&self, now: &PoseOnTrack) -> f64 {
         let moved = now.centre - self.pose.centre;
         let change = moved.y.abs()
             + moved.z.abs()

@@ -25,14 +25,15 @@ pub struct ContactEllipse {
 
 impl ContactEllipse {
     /// `c = sqrt(a b)`, the length scale of Kalker's linear theory (physics.md 3.2).
-    pub fn c(&self) -> f64 {
+    pub(crate) fn c(&self) -> f64 {
         (self.a * self.b).sqrt()
     }
     pub fn a_over_b(&self) -> f64 {
         self.a / self.b
     }
+    #[cfg(test)]
     /// Peak Hertz pressure `3 N / (2 pi a b)` (Pa).
-    pub fn peak_pressure(&self, normal_load: f64) -> f64 {
+    pub(crate) fn peak_pressure(&self, normal_load: f64) -> f64 {
         3.0 * normal_load / (2.0 * PI * self.a * self.b)
     }
 }
@@ -40,16 +41,16 @@ impl ContactEllipse {
 /// Relative principal curvatures of the two surfaces at the contact (1/m), axes aligned with the
 /// rolling direction x and the lateral direction y.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RelativeCurvature {
+pub(crate) struct RelativeCurvature {
     /// `A = (1/R1x + 1/R2x)/2`.
-    pub along_rolling: f64,
+    pub(crate) along_rolling: f64,
     /// `B = (1/R1y + 1/R2y)/2`.
-    pub lateral: f64,
+    pub(crate) lateral: f64,
 }
 
 impl RelativeCurvature {
     /// From the four principal curvatures (1/radius, 0 for a straight generator), wheel then rail.
-    pub fn from_curvatures(
+    pub(crate) fn from_curvatures(
         wheel_rolling: f64,
         wheel_lateral: f64,
         rail_longitudinal: f64,
@@ -63,7 +64,7 @@ impl RelativeCurvature {
 
     /// Cylindrical tread of rolling radius `wheel_radius` on a rail head of transverse radius
     /// `rail_head_radius` (physics.md 3.2: curvatures 1/r0, 0, 0, 1/R_r).
-    pub fn cylindrical_tread(wheel_radius: f64, rail_head_radius: f64) -> Self {
+    pub(crate) fn cylindrical_tread(wheel_radius: f64, rail_head_radius: f64) -> Self {
         Self::from_curvatures(1.0 / wheel_radius, 0.0, 0.0, 1.0 / rail_head_radius)
     }
 }
@@ -79,7 +80,7 @@ pub enum HertzMethod {
 }
 
 /// Solve the Hertz ellipse for two bodies of the same material.
-pub fn contact_ellipse(
+pub(crate) fn contact_ellipse(
     normal_load: f64,
     curvature: RelativeCurvature,
     material: &Material,
@@ -89,7 +90,7 @@ pub fn contact_ellipse(
 }
 
 /// Solve the Hertz ellipse for two bodies of different materials.
-pub fn contact_ellipse_two_materials(
+pub(crate) fn contact_ellipse_two_materials(
     normal_load: f64,
     curvature: RelativeCurvature,
     body1: &Material,
@@ -133,7 +134,7 @@ pub fn contact_ellipse_two_materials(
 /// Complete elliptic integrals K(m) and E(m) of parameter `m = k^2` (0 <= m < 1), by the
 /// arithmetic-geometric mean (Abramowitz and Stegun 17.6): quadratic convergence, a handful of
 /// iterations to machine precision.
-pub fn complete_elliptic_integrals(parameter: f64) -> (f64, f64) {
+pub(crate) fn complete_elliptic_integrals(parameter: f64) -> (f64, f64) {
     let mut a = 1.0_f64;
     let mut g = (1.0 - parameter).sqrt();
     let mut c_sum = 0.5 * parameter; // sum of 2^(n-1) c_n^2, starting with c_0^2 = m (n = 0)
@@ -157,7 +158,7 @@ pub fn complete_elliptic_integrals(parameter: f64) -> (f64, f64) {
 /// (complete elliptic integrals of modulus `e^2 = 1 - (minor/major)^2`):
 /// `cos(theta) = [(1/r^2 + 1) E - 2K] / [(1/r^2 - 1) E]`, `m = [2E/(pi r^2)]^(1/3)`,
 /// `n = [2E r / pi]^(1/3)`, with `r = minor/major` found by bisection.
-pub fn hertz_mn_exact(cos_theta: f64) -> (f64, f64) {
+pub(crate) fn hertz_mn_exact(cos_theta: f64) -> (f64, f64) {
     let ratio = minor_over_major(cos_theta.clamp(0.0, 1.0));
     let (_, e) = complete_elliptic_integrals(1.0 - ratio * ratio);
     (
@@ -236,7 +237,7 @@ fn parse_hertz_table(text: &str) -> Result<HertzTable, String> {
 /// Chosen over linear interpolation because m(theta) is strongly curved at small theta (m ~
 /// theta^-2/3); on the reference examples it agrees with the exact solution to < 0.05 %.
 /// Outside the table (theta < 0.5 deg, i.e. a/b beyond about 1/600) it is an error.
-pub fn hertz_mn_tabulated(theta_deg: f64) -> Result<(f64, f64), ContactError> {
+pub(crate) fn hertz_mn_tabulated(theta_deg: f64) -> Result<(f64, f64), ContactError> {
     let t = &*HERTZ_TABLE;
     let (first, last) = (t.theta_deg[0], t.theta_deg[t.theta_deg.len() - 1]);
     if !(theta_deg >= first && theta_deg <= last + 1e-9) {

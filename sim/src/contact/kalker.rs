@@ -108,7 +108,10 @@ fn parse_kalker_table(text: &str) -> Result<KalkerTable, String> {
 
 /// Kalker's coefficients at axis ratio `a_over_b` (a in the rolling direction) and Poisson's
 /// ratio `nu`, interpolated as described in the module documentation.
-pub fn kalker_coefficients(a_over_b: f64, nu: f64) -> Result<KalkerCoefficients, ContactError> {
+pub(crate) fn kalker_coefficients(
+    a_over_b: f64,
+    nu: f64,
+) -> Result<KalkerCoefficients, ContactError> {
     const SLACK: f64 = 1e-9;
     if !(a_over_b.is_finite() && (0.1 - SLACK..=10.0 + SLACK).contains(&a_over_b)) {
         return Err(ContactError::OutOfTable(format!(

@@ -25,11 +25,11 @@ pub const CREEPAGE_REGULARISATION_SPEED: f64 = 0.1;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelState {
     /// Wheel centre (m).
-    pub position: Vector3<f64>,
+    pub(crate) position: Vector3<f64>,
     /// Columns: the wheel frame's axes in the ground frame; column 1 (y) is the axle.
-    pub rotation: Matrix3<f64>,
+    pub(crate) rotation: Matrix3<f64>,
     /// Velocity of the wheel centre (m/s).
-    pub velocity: Vector3<f64>,
+    pub(crate) velocity: Vector3<f64>,
     /// Angular velocity (rad/s).
     pub angular_velocity: Vector3<f64>,
 }
@@ -50,21 +50,12 @@ impl WheelState {
             angular_velocity: Vector3::from(angular_velocity),
         }
     }
-    pub fn axle(&self) -> Vector3<f64> {
+    pub(crate) fn axle(&self) -> Vector3<f64> {
         self.rotation.column(1).into_owned()
     }
     /// Velocity of the wheel's material point at `point`.
-    pub fn material_velocity(&self, point: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn material_velocity(&self, point: &Vector3<f64>) -> Vector3<f64> {
         self.velocity + self.angular_velocity.cross(&(point - self.position))
-    }
-    /// Velocity of the geometric point at `point` that moves with the wheel but not with its
-    /// spin about the axle: how the wheel's surface of revolution moves. Gaps change at this
-    /// velocity (spinning does not move a surface of revolution); friction acts at the
-    /// material velocity.
-    pub fn profile_velocity(&self, point: &Vector3<f64>) -> Vector3<f64> {
-        let axle = self.axle();
-        let without_spin = self.angular_velocity - self.angular_velocity.dot(&axle) * axle;
-        self.velocity + without_spin.cross(&(point - self.position))
     }
 }
 
@@ -73,9 +64,9 @@ impl WheelState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactFrame {
     pub point: Vector3<f64>,
-    pub longitudinal: Vector3<f64>,
-    pub lateral: Vector3<f64>,
-    pub normal: Vector3<f64>,
+    pub(crate) longitudinal: Vector3<f64>,
+    pub(crate) lateral: Vector3<f64>,
+    pub(crate) normal: Vector3<f64>,
 }
 
 /// Kinematics of the tread contact.
@@ -83,23 +74,23 @@ pub struct ContactFrame {
 pub struct TreadKinematics {
     pub frame: ContactFrame,
     /// Point on the rail head opposite the wheel's contact point.
-    pub rail_point: Vector3<f64>,
+    pub(crate) rail_point: Vector3<f64>,
     /// Arc length of the contact along the track.
-    pub s: f64,
+    pub(crate) s: f64,
     /// Normal distance between the surfaces (m); 0 in contact, negative if they overlap.
-    pub normal_gap: f64,
+    pub(crate) normal_gap: f64,
     /// Pure rolling velocity v_wr (m/s), signed along the rolling direction before the frame is
     /// turned to roll forwards (so it is >= 0).
     pub rolling_speed: f64,
     /// Velocity of the wheel's material point at the contact (m/s, ground frame).
     pub slip_velocity: Vector3<f64>,
     /// omega_1n - omega_2n (rad/s).
-    pub normal_angular_velocity: f64,
-    pub creepage: Creepage,
+    pub(crate) normal_angular_velocity: f64,
+    pub(crate) creepage: Creepage,
 }
 
 /// Tread contact kinematics of a wheel of rolling radius `wheel_radius` on the `side` rail.
-pub fn tread_kinematics(
+pub(crate) fn tread_kinematics(
     wheel: &WheelState,
     wheel_radius: f64,
     track: &Track,
@@ -118,7 +109,7 @@ pub fn tread_kinematics(
 }
 
 /// [`tread_kinematics`] from an already computed contact geometry (the constraint's).
-pub fn tread_kinematics_at(wheel: &WheelState, geometry: &TreadGeometry) -> TreadKinematics {
+pub(crate) fn tread_kinematics_at(wheel: &WheelState, geometry: &TreadGeometry) -> TreadKinematics {
     let (point, normal) = (geometry.point, geometry.normal);
     let mut longitudinal = geometry.axle.cross(&normal).normalize();
     let mut rolling_speed = wheel

@@ -7,21 +7,22 @@
 //! [`WheelRailModel`]; one evaluation ([`evaluate_wheel`]) returns a [`WheelContact`] by value and
 //! allocates nothing. See `docs/contact.md` for the models, choices and defaults.
 
-pub mod creep;
-pub mod fastsim;
+pub(crate) mod creep;
+pub(crate) mod fastsim;
 pub mod flange;
-pub mod gap_bound;
-pub mod hertz;
-pub mod kalker;
+pub(crate) mod gap_bound;
+pub(crate) mod hertz;
+pub(crate) mod kalker;
 pub mod kinematics;
-pub mod tread_geometry;
+pub(crate) mod tread_geometry;
 mod wheel;
 
 pub use creep::{ContactPatch, CreepForces, CreepModel, Creepage, SaturatedForces};
 pub use fastsim::{FastsimSettings, TractionBound};
-pub use flange::{FlangeContact, FlangeFace, FlangeParameters, GrooveParameters};
-pub use hertz::{ContactEllipse, HertzMethod, RelativeCurvature};
-pub use kalker::{KalkerCoefficients, kalker_coefficients};
+pub use flange::{FlangeContact, FlangeParameters};
+pub(crate) use flange::{FlangeFace, GrooveParameters};
+pub use hertz::{ContactEllipse, HertzMethod};
+pub use kalker::KalkerCoefficients;
 pub use kinematics::{ContactFrame, TreadKinematics, WheelState};
 pub use wheel::{
     ForceAtPoint, TreadContact, TreadShape, WheelContact, WheelGeometry, WheelRailModel, WheelSide,
@@ -41,9 +42,9 @@ pub const TREAD_FRICTION: f64 = 0.3;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
     /// E (Pa).
-    pub young_modulus: f64,
+    pub(crate) young_modulus: f64,
     /// nu.
-    pub poisson_ratio: f64,
+    pub(crate) poisson_ratio: f64,
 }
 
 impl Material {
@@ -65,7 +66,7 @@ impl Material {
     }
 
     /// Steel with the project's defaults (physics.md 5.3: E = 2.1e11 Pa, nu = 0.3).
-    pub fn steel() -> Self {
+    pub(crate) fn steel() -> Self {
         Material {
             young_modulus: STEEL_YOUNG_MODULUS,
             poisson_ratio: STEEL_POISSON_RATIO,
@@ -74,12 +75,12 @@ impl Material {
 
     /// G = E / (2 (1 + nu)); for the defaults 8.08e10 Pa (physics.md 5.3 rounds to 8.1e10). It is
     /// computed, not a separate constant, so E, nu and G cannot disagree.
-    pub fn shear_modulus(&self) -> f64 {
+    pub(crate) fn shear_modulus(&self) -> f64 {
         self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
     }
 
     /// (1 - nu^2) / E, this body's share of 1/E* in Hertz's formulas.
-    pub fn compliance(&self) -> f64 {
+    pub(crate) fn compliance(&self) -> f64 {
         (1.0 - self.poisson_ratio * self.poisson_ratio) / self.young_modulus
     }
 }

@@ -38,15 +38,15 @@ const MAX_ARC_LENGTH_ITERATIONS: usize = 12;
 
 /// The rail's head-centre line at an arc length: the point and its first two derivatives in s.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HeadCentreLine {
-    pub point: Vector3<f64>,
-    pub d1: Vector3<f64>,
-    pub d2: Vector3<f64>,
+pub(crate) struct HeadCentreLine {
+    pub(crate) point: Vector3<f64>,
+    pub(crate) d1: Vector3<f64>,
+    pub(crate) d2: Vector3<f64>,
 }
 
 /// `O(s) = r(s) + e l(s) + h z` with `l` the level lateral unit vector: `O' = (1 - kappa e) t`,
 /// `O'' = -kappa' e t + (1 - kappa e) kappa l` (t' = kappa l, l' = -kappa t).
-pub fn head_centre_line(track: &Track, side: Side, s: f64) -> HeadCentreLine {
+pub(crate) fn head_centre_line(track: &Track, side: Side, s: f64) -> HeadCentreLine {
     let frame = track.frame(s);
     // Track::rail_head_centre, from the frame already at hand.
     let point = frame.position + track.rail_crown_offset(side) * frame.lateral
@@ -64,31 +64,31 @@ pub fn head_centre_line(track: &Track, side: Side, s: f64) -> HeadCentreLine {
 
 /// The tread contact of one wheel at one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TreadGeometry {
+pub(crate) struct TreadGeometry {
     /// Arc length of the rail point along the track.
-    pub s: f64,
+    pub(crate) s: f64,
     /// Normal gap (m): 0 in contact, negative when the surfaces overlap.
-    pub gap: f64,
+    pub(crate) gap: f64,
     /// Unit normal from the rail into the wheel.
-    pub normal: Vector3<f64>,
+    pub(crate) normal: Vector3<f64>,
     /// The wheel's contact point.
-    pub point: Vector3<f64>,
+    pub(crate) point: Vector3<f64>,
     /// The rail's contact point (head surface).
-    pub rail_point: Vector3<f64>,
+    pub(crate) rail_point: Vector3<f64>,
     /// lambda: the contact's foot on the axle, from the wheel centre along the axle (m).
-    pub axle_offset: f64,
+    pub(crate) axle_offset: f64,
     /// The head-centre line at `s`.
-    pub head: HeadCentreLine,
+    pub(crate) head: HeadCentreLine,
     /// w = O - F, from the foot on the axle to the head centre.
-    pub w: Vector3<f64>,
+    pub(crate) w: Vector3<f64>,
     /// The axle direction it was computed for (unit).
-    pub axle: Vector3<f64>,
+    pub(crate) axle: Vector3<f64>,
 }
 
 /// The exact contact of a tread of radius `wheel_radius` about the axle line through `centre`
 /// along `axle` (unit) on the `side` rail; `s_hint` is an arc length within a metre or so of
 /// the contact (the wheel centre's projection).
-pub fn tread_geometry(
+pub(crate) fn tread_geometry(
     track: &Track,
     side: Side,
     centre: &Vector3<f64>,
@@ -133,20 +133,20 @@ pub fn tread_geometry(
 
 impl TreadGeometry {
     /// `r = lambda a`: the foot on the axle relative to the wheel centre.
-    pub fn foot_offset(&self) -> Vector3<f64> {
+    pub(crate) fn foot_offset(&self) -> Vector3<f64> {
         self.axle_offset * self.axle
     }
 
     /// d(gap)/dt = n . v_F for a wheel moving with centre velocity `velocity` and angular
     /// velocity `omega` (the rail is fixed).
-    pub fn gap_rate(&self, velocity: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
+    pub(crate) fn gap_rate(&self, velocity: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
         self.normal
             .dot(&(velocity + omega.cross(&self.foot_offset())))
     }
 
     /// The velocity-product part of d2(gap)/dt2 beyond `n . a_F` (module documentation):
     /// `gap'' = n . a_F + curvature_term`.
-    pub fn curvature_term(&self, velocity: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
+    pub(crate) fn curvature_term(&self, velocity: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
         let a = &self.axle;
         let a_rate = omega.cross(a);
         // d = O - C at fixed s, moving at -v_C; w = d - (a . d) a.

@@ -45,10 +45,10 @@ impl Default for WheelRailModel {
 pub struct WheelGeometry {
     /// r0 (m).
     pub rolling_radius: f64,
-    pub side: WheelSide,
-    pub flange: FlangeParameters,
+    pub(crate) side: WheelSide,
+    pub(crate) flange: FlangeParameters,
     /// `None` on a rail without a groove.
-    pub groove: Option<GrooveParameters>,
+    pub(crate) groove: Option<GrooveParameters>,
 }
 
 impl WheelGeometry {
@@ -67,46 +67,47 @@ impl WheelGeometry {
 /// maps them to generalised forces with the point's Jacobians (`J_v^T F + J_w^T M`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ForceAtPoint {
-    pub point: Vector3<f64>,
-    pub force: Vector3<f64>,
-    pub moment: Vector3<f64>,
+    pub(crate) point: Vector3<f64>,
+    pub(crate) force: Vector3<f64>,
+    pub(crate) moment: Vector3<f64>,
 }
 
 /// The tread contact's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreadContact {
-    pub kinematics: TreadKinematics,
+    pub(crate) kinematics: TreadKinematics,
     /// The normal load the evaluation was given (N): the contact constraint's multiplier.
-    pub normal_load: f64,
+    pub(crate) normal_load: f64,
     /// `normal_load <= 0`: the rail would have to pull the wheel down to keep the contact. The
     /// tread carries no forces (`ellipse` is `None`, `forces` and `applied` are zero); the wheel
     /// is unloading or lifting, an event for the vehicle code (release the contact constraint,
     /// or stop and report), not an error.
-    pub unloaded: bool,
+    pub(crate) unloaded: bool,
     /// `None` when unloaded.
-    pub ellipse: Option<ContactEllipse>,
-    pub coefficients: Option<KalkerCoefficients>,
+    pub(crate) ellipse: Option<ContactEllipse>,
+    pub(crate) coefficients: Option<KalkerCoefficients>,
     /// Tangential forces and spin moment in the contact frame.
-    pub forces: CreepForces,
+    pub(crate) forces: CreepForces,
     /// u = F_R' / (f N) of the linear forces (0 when unloaded).
-    pub u: f64,
+    pub(crate) u: f64,
     /// The tangential force and spin moment at the contact point, ground frame (the normal force
     /// is the constraint's reaction and is not included).
-    pub applied: ForceAtPoint,
+    pub(crate) applied: ForceAtPoint,
 }
 
 /// Everything one evaluation gives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelContact {
-    pub tread: TreadContact,
+    pub(crate) tread: TreadContact,
     pub flange: FlangeContact,
-    pub groove: Option<FlangeContact>,
+    pub(crate) groove: Option<FlangeContact>,
 }
 
 impl WheelContact {
+    #[cfg(test)]
     /// Tread (tangential + spin), flange and groove loads, ready for `J^T F`; the groove entry is
     /// zero when the rail has no groove.
-    pub fn applied_loads(&self) -> [ForceAtPoint; 3] {
+    pub(crate) fn applied_loads(&self) -> [ForceAtPoint; 3] {
         let at = |c: &FlangeContact| ForceAtPoint {
             point: c.point,
             force: c.force,
@@ -201,7 +202,7 @@ impl TreadShape {
         Ok(TreadShape { unit_load })
     }
     /// The patch under `normal_load` (N, > 0).
-    pub fn patch(&self, normal_load: f64) -> ContactPatch {
+    pub(crate) fn patch(&self, normal_load: f64) -> ContactPatch {
         let (scale, e) = (normal_load.cbrt(), self.unit_load.ellipse);
         let ellipse = ContactEllipse {
             a: e.a * scale,

@@ -35,7 +35,7 @@ use crate::constraints::dense;
 
 const MAX_ORDER: usize = 5;
 /// An event onset is located to this (s); a step ends this close past it.
-pub const EVENT_TIME_TOLERANCE: f64 = 1e-7;
+pub(crate) const EVENT_TIME_TOLERANCE: f64 = 1e-7;
 const MAX_EVENT_ITERATIONS: usize = 60;
 const NEWTON_MAX_ITERATIONS: usize = 4;
 /// The Newton iteration stops when its estimated distance from the implicit formula's solution
@@ -84,7 +84,7 @@ fn error_constant(k: usize) -> f64 {
 /// history.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Bdf {
-    pub control: StepControl,
+    pub(crate) control: StepControl,
 }
 
 /// The state of a BDF integration: history, Jacobian, factors, buffers, counters. Sized once.
@@ -274,7 +274,7 @@ fn rms_scaled(v: &[f64], scale: &[f64]) -> f64 {
 }
 
 impl Bdf {
-    pub fn new(control: StepControl) -> Self {
+    pub(crate) fn new(control: StepControl) -> Self {
         Bdf { control }
     }
     pub fn with_tolerances(rtol: f64, atol: f64) -> Self {

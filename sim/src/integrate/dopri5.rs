@@ -59,7 +59,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// proposed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Dopri5 {
-    pub control: StepControl,
+    pub(crate) control: StepControl,
 }
 
 impl Dopri5 {

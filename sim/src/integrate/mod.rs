@@ -7,7 +7,6 @@
 //! - [`Dopri5`]: adaptive explicit Dormand-Prince 5(4) with error control and a dense output of
 //!   order 4 (Hairer, Norsett and Wanner, Solving ODE I, sections II.4 to II.6; PI step control
 //!   as in their DOPRI5 code).
-//! - [`Rk4`]: classical fixed-step Runge-Kutta of order 4.
 //!
 //! The two adaptive ones are [`Stepper`]s: started at a point, advanced one step at a time, their
 //! state and dense output read between steps (diffsol's `OdeSolverMethod`, CVODE's one-step
@@ -19,11 +18,9 @@
 
 mod bdf;
 mod dopri5;
-mod rk4;
 
 pub use bdf::{Bdf, BdfWorkspace, JUMP_MARGIN};
 pub use dopri5::{Dopri5, Dopri5Workspace};
-pub use rk4::{Rk4, Rk4Workspace};
 
 use std::fmt;
 
@@ -33,7 +30,7 @@ use std::fmt;
 /// [`Bdf`]) is not the end of the run: the step is rejected and retried shorter, and the
 /// failure is reported (as [`IntegrateError::System`], with its time and cause) only if the
 /// step size falls below its minimum or the step limit is reached. A failure at the initial
-/// state, or anywhere in a fixed-step method ([`Rk4`]), is reported at once.
+/// state is reported at once.
 pub trait OdeSystem {
     type Error: std::error::Error + 'static;
     fn dim(&self) -> usize;
@@ -87,7 +84,7 @@ pub struct Stats {
     pub evaluations: usize,
     /// Steps rejected because the system could not evaluate a stage or its after-step hook
     /// failed (e.g. a constraint assembly that did not converge at the trial state).
-    pub failed_stages: usize,
+    pub(crate) failed_stages: usize,
     /// Jacobians of the right-hand side formed (implicit integrators).
     pub jacobian_evals: usize,
     /// LU factorisations of the iteration matrix (implicit integrators).
@@ -100,7 +97,7 @@ pub struct Stats {
 
 impl Stats {
     /// The counts since `before` (both of one workspace).
-    pub fn since(&self, before: &Stats) -> Stats {
+    pub(crate) fn since(&self, before: &Stats) -> Stats {
         Stats {
             accepted: self.accepted - before.accepted,
             rejected: self.rejected - before.rejected,
@@ -113,7 +110,7 @@ impl Stats {
         }
     }
     /// Adds another run's counts.
-    pub fn add(&mut self, other: &Stats) {
+    pub(crate) fn add(&mut self, other: &Stats) {
         self.accepted += other.accepted;
         self.rejected += other.rejected;
         self.evaluations += other.evaluations;

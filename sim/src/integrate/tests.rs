@@ -136,26 +136,6 @@ fn dopri5_reports_blow_up_with_time() {
 }
 
 #[test]
-fn rk4_is_fourth_order() {
-    let err_at = |h: f64| {
-        let mut y = [1.0, 0.0];
-        let solver = Rk4 { h };
-        let mut ws = solver.workspace(2);
-        solver
-            .integrate(&mut Oscillator, 0.0, 5.0, &mut y, &mut ws)
-            .unwrap();
-        (y[0] - 5.0f64.cos()).abs()
-    };
-    let (e1, e2) = (err_at(0.05), err_at(0.025));
-    let order = (e1 / e2).log2();
-    assert!((order - 4.0).abs() < 0.1, "observed order {order}");
-    assert!(e2 < 1e-6);
-}
-
-/// DOPRI5 with its step fixed (tolerances so loose that every step is accepted at h_max):
-/// the global error of the 5th-order solution must fall 2^5 = 32 times per halving of h, which
-/// a wrong tableau coefficient would break (adaptive tests only see more steps).
-#[test]
 fn dopri5_fixed_step_global_order_is_five() {
     let error_at = |h: f64| {
         let solver = Dopri5::new(StepControl {
@@ -226,18 +206,6 @@ fn invalid_options_are_input_errors() {
         assert!(
             refused(&solver, t1, &mut solver.workspace(2)),
             "{solver:?} to t1 = {t1}"
-        );
-    }
-    for (h, t1) in [
-        (f64::NAN, 1.0),
-        (0.0, 1.0),
-        (-1.0, 1.0),
-        (0.1, f64::INFINITY),
-    ] {
-        let rk = Rk4 { h };
-        assert!(
-            refused(&rk, t1, &mut rk.workspace(2)),
-            "rk4 h = {h} to t1 = {t1}"
         );
     }
 }

@@ -26,7 +26,7 @@ use std::f64::consts::{PI, TAU};
 /// polynomial's degree is at most the BDF order of the step, whose own interpolant has that
 /// degree, but at least 2, and at most [`MAX_POINTS`] - 1: after a first-order step the
 /// quadratic still agrees with the evaluated outputs to 1e-5 of the peak force).
-pub const MIN_POINTS: usize = 3;
+pub(crate) const MIN_POINTS: usize = 3;
 /// Longest first-order step whose outputs are interpolated (s); the outputs of longer ones are
 /// evaluated. Where the motion is nearly uniform (steady rolling on straight track) BDF takes
 /// steps of tens of milliseconds at first order (the state is linear in time there), while the
@@ -35,11 +35,11 @@ pub const MIN_POINTS: usize = 3;
 /// over steps of 35 and 71 ms missed BW's tread normal forces by 0.25 N (5e-6 of the peak
 /// force) where evaluating them gave 2e-8. At second order and above the polynomial's degree
 /// is at most the state's. 10 ms: a tenth of the period of the bogies' 10 Hz modes.
-pub const MAX_FIRST_ORDER_STEP: f64 = 0.01;
+pub(crate) const MAX_FIRST_ORDER_STEP: f64 = 0.01;
 /// ... unless no wheel force changed by more than this over the step (N): steady rolling on
 /// straight track, where the forces are constant and any polynomial holds them.
-pub const STEADY_FORCE_CHANGE: f64 = 1e-3;
-pub const MAX_POINTS: usize = 6;
+pub(crate) const STEADY_FORCE_CHANGE: f64 = 1e-3;
+pub(crate) const MAX_POINTS: usize = 6;
 
 /// Integrates step by step, delivering the samples at the output times. The interpolation is
 /// built for BDF (the polynomial's degree follows its order, the step ends at its onsets and
@@ -374,7 +374,7 @@ fn continued(angle: f64, previous: f64, turn: f64) -> f64 {
 }
 
 /// The Lagrange basis polynomial of node j over `times`, at t.
-pub fn lagrange_weight(times: &[f64], j: usize, t: f64) -> f64 {
+pub(crate) fn lagrange_weight(times: &[f64], j: usize, t: f64) -> f64 {
     times
         .iter()
         .enumerate()

@@ -17,10 +17,10 @@ use nalgebra::Vector2;
 /// Longest piece of centre line under one leaf (m): short against the 50 m radius (0.4 rad of
 /// heading), so a leaf's circle hugs its piece, and long enough that a wheel's projection
 /// solves one or two pieces.
-pub const PIECE_LENGTH: f64 = 20.0;
+pub(crate) const PIECE_LENGTH: f64 = 20.0;
 /// Largest heading change over one piece (rad): well under half a turn, so the foot on an arc
 /// piece is one angle without unwrapping (tighter curves than 40 m radius get shorter pieces).
-pub const PIECE_TURN: f64 = 0.5;
+pub(crate) const PIECE_TURN: f64 = 0.5;
 
 /// Slack on every bounding radius (m), so rounding cannot prune a piece that holds the foot.
 const BOUND_SLACK: f64 = 1e-9;
@@ -56,14 +56,14 @@ impl Node {
 
 /// The pieces and the tree over them (the root is the last node).
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct SegmentIndex {
+pub(crate) struct SegmentIndex {
     pieces: Vec<Piece>,
     nodes: Vec<Node>,
 }
 
 impl SegmentIndex {
     /// Index `segments` (in arc-length order, at least one).
-    pub fn new(segments: &[Segment]) -> Self {
+    pub(crate) fn new(segments: &[Segment]) -> Self {
         let mut pieces = Vec::new();
         for segment in segments {
             split(segment, 0.0, segment.length, &mut pieces);
@@ -117,7 +117,7 @@ impl SegmentIndex {
 
     /// The nearest foot on the indexed pieces if nearer than `best` = (distance, arc length);
     /// otherwise `best`.
-    pub fn nearest(&self, point: &Vector2<f64>, best: (f64, f64)) -> (f64, f64) {
+    pub(crate) fn nearest(&self, point: &Vector2<f64>, best: (f64, f64)) -> (f64, f64) {
         self.search(point, best).best
     }
 

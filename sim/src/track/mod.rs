@@ -21,33 +21,33 @@ use nalgebra::{Vector2, Vector3};
 /// Standard gauge (m), physics.md 5.1.
 pub const STANDARD_GAUGE: f64 = 1.435;
 /// Rail head transverse radius (m), physics.md 5.2.
-pub const STUDY_RAIL_HEAD_RADIUS: f64 = 0.2;
+pub(crate) const STUDY_RAIL_HEAD_RADIUS: f64 = 0.2;
 /// Lateral distance from the rail's gauge face (where the gauge is measured) to the crown of its
 /// head (m). Chosen so that the crowns lie 1.500 m apart, the contact base `2 b0 = 1.5 m`
 /// commonly used for standard-gauge wheelset models; the study does not give it.
 pub const GAUGE_FACE_TO_CROWN: f64 = 0.0325;
 /// The study's straight before the transition (m), physics.md 5.3.
-pub const STUDY_STRAIGHT_LENGTH: f64 = 7.0;
+pub(crate) const STUDY_STRAIGHT_LENGTH: f64 = 7.0;
 /// The study's transition (m): about 1 s at 7 m/s (physics.md 5.2).
-pub const STUDY_TRANSITION_LENGTH: f64 = 7.0;
+pub(crate) const STUDY_TRANSITION_LENGTH: f64 = 7.0;
 /// The study's curve radius (m), left-hand.
-pub const STUDY_CURVE_RADIUS: f64 = 50.0;
+pub(crate) const STUDY_CURVE_RADIUS: f64 = 50.0;
 /// Length of the study's circular arc (m): at least 8 s at 7 m/s (56 m) from the start, plus the
 /// coach's length and margin: 100 m (16 s of running in the arc alone).
-pub const STUDY_ARC_LENGTH: f64 = 100.0;
+pub(crate) const STUDY_ARC_LENGTH: f64 = 100.0;
 
 /// The cross-section of a rail head: a circle of radius `head_radius` whose top is the crown.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RailProfile {
+pub(crate) struct RailProfile {
     /// Transverse radius of the head (m).
-    pub head_radius: f64,
+    pub(crate) head_radius: f64,
     /// Lateral distance from the gauge face to the crown (m).
-    pub gauge_face_to_crown: f64,
+    pub(crate) gauge_face_to_crown: f64,
 }
 
 impl RailProfile {
     /// The study's rail head (physics.md 5.2).
-    pub fn study() -> Self {
+    pub(crate) fn study() -> Self {
         RailProfile {
             head_radius: STUDY_RAIL_HEAD_RADIUS,
             gauge_face_to_crown: GAUGE_FACE_TO_CROWN,
@@ -64,7 +64,7 @@ pub enum Side {
 
 impl Side {
     /// +1 on the left, -1 on the right (the sign of the lateral offset y).
-    pub fn sign(self) -> f64 {
+    pub(crate) fn sign(self) -> f64 {
         match self {
             Side::Left => 1.0,
             Side::Right => -1.0,
@@ -74,7 +74,7 @@ impl Side {
 
 /// The kind of a segment; curvatures positive to the left.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SegmentKind {
+pub(crate) enum SegmentKind {
     Straight,
     /// Curvature linear in arc length from `start_curvature` to `end_curvature` (1/m).
     Transition {
@@ -89,13 +89,13 @@ pub enum SegmentKind {
 
 /// One segment of the centre line, with its start pose (filled in by the builder).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segment {
-    pub kind: SegmentKind,
-    pub length: f64,
+pub(crate) struct Segment {
+    pub(crate) kind: SegmentKind,
+    pub(crate) length: f64,
     /// Arc length at the segment's start.
-    pub start_s: f64,
-    pub start_position: Vector2<f64>,
-    pub start_heading: f64,
+    pub(crate) start_s: f64,
+    pub(crate) start_position: Vector2<f64>,
+    pub(crate) start_heading: f64,
 }
 
 impl Segment {
@@ -242,7 +242,7 @@ impl Segment {
 
 /// Arc length between a transition's knots (m): [`Track::frame`] integrates over at most half
 /// of it, where the heading turns by less than 0.1 rad for any radius above 2.5 m.
-pub const KNOT_SPACING: f64 = 0.5;
+pub(crate) const KNOT_SPACING: f64 = 0.5;
 
 /// A transition's knots: (sigma, position from its start) every [`KNOT_SPACING`] and at its
 /// end; none for other segments.
@@ -261,7 +261,7 @@ fn transition_knots(seg: &Segment) -> Vec<(f64, Vector2<f64>)> {
 
 /// How far past the track's end a point may project (m): the last segment is continued this far
 /// (a continued arc would otherwise close into a phantom circle that passes near the start).
-pub const PROJECTION_END_EXTENSION: f64 = 20.0;
+pub(crate) const PROJECTION_END_EXTENSION: f64 = 20.0;
 
 /// sin and cos of a small angle (|x| <= 0.1) by their Taylor series to x^9 and x^10: the first
 /// omitted terms are below 3e-20 there, under a double's rounding of the result.
@@ -296,7 +296,7 @@ const GAUSS_LEGENDRE_4: [(f64, f64); 4] = [
 /// The track's frame at an arc length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackFrame {
-    pub s: f64,
+    pub(crate) s: f64,
     /// Centre-line point (m), ground frame.
     pub position: Vector3<f64>,
     /// Unit tangent (direction of increasing s).
@@ -307,7 +307,7 @@ pub struct TrackFrame {
     pub up: Vector3<f64>,
     pub heading: f64,
     /// 1/m, positive to the left.
-    pub curvature: f64,
+    pub(crate) curvature: f64,
 }
 
 /// Where a point lies relative to the track.
@@ -318,7 +318,7 @@ pub struct TrackCoordinates {
     /// Offset along the track's lateral vector (m, positive left).
     pub lateral: f64,
     /// Offset along the track's up vector (m).
-    pub vertical: f64,
+    pub(crate) vertical: f64,
 }
 
 /// A track: centre line, gauge, rail profile, cant. Immutable once built.
@@ -331,16 +331,16 @@ pub struct Track {
     /// track), from which [`Track::frame`] integrates only the last piece.
     knots: Vec<Vec<(f64, Vector2<f64>)>>,
     /// Gauge between the gauge faces (m).
-    pub gauge: f64,
-    pub rail_profile: RailProfile,
+    pub(crate) gauge: f64,
+    pub(crate) rail_profile: RailProfile,
     /// Cant angle (rad), positive raising the right rail (the outer rail of a left curve). The
     /// study's track has none.
-    pub cant: f64,
+    pub(crate) cant: f64,
 }
 
 /// Builds a [`Track`] from the start pose, segment by segment.
 #[derive(Debug, Clone)]
-pub struct TrackBuilder {
+pub(crate) struct TrackBuilder {
     track: Track,
     end_position: Vector2<f64>,
     end_heading: f64,
@@ -351,7 +351,7 @@ pub struct TrackBuilder {
 
 /// Why a track could not be built.
 #[derive(Debug, Clone, PartialEq)]
-pub enum TrackError {
+pub(crate) enum TrackError {
     /// A segment's length or radius outside its range, or bad gauge or rail profile.
     InvalidInput(String),
 }
@@ -407,13 +407,13 @@ impl TrackBuilder {
         self
     }
 
-    pub fn straight(self, length: f64) -> Self {
+    pub(crate) fn straight(self, length: f64) -> Self {
         self.push(SegmentKind::Straight, length)
     }
 
     /// A clothoid from the current end curvature to `radius` on `side` (`radius = INFINITY` for
     /// a transition back to straight).
-    pub fn transition(self, length: f64, radius: f64, side: Side) -> Self {
+    pub(crate) fn transition(self, length: f64, radius: f64, side: Side) -> Self {
         let start_curvature = self.end_curvature;
         let end_curvature = side.sign() / radius;
         self.push(
@@ -425,7 +425,7 @@ impl TrackBuilder {
         )
     }
 
-    pub fn arc(self, length: f64, radius: f64, side: Side) -> Self {
+    pub(crate) fn arc(self, length: f64, radius: f64, side: Side) -> Self {
         self.push(
             SegmentKind::Arc {
                 curvature: side.sign() / radius,
@@ -437,7 +437,7 @@ impl TrackBuilder {
     /// The track, or the first problem: a segment's length not positive and finite, a radius
     /// not positive (`f64::INFINITY` is a straight end), no segment, a gauge or rail head radius
     /// not positive and finite.
-    pub fn try_build(self) -> Result<Track, TrackError> {
+    pub(crate) fn try_build(self) -> Result<Track, TrackError> {
         if let Some(error) = self.error {
             return Err(error);
         }
@@ -461,14 +461,14 @@ impl TrackBuilder {
 
     /// [`TrackBuilder::try_build`] for tracks made from constants: panics with the problem's
     /// description (build tracks from user input with `try_build`).
-    pub fn build(self) -> Track {
+    pub(crate) fn build(self) -> Track {
         self.try_build().unwrap_or_else(|e| panic!("{e}"))
     }
 }
 
 impl Track {
     /// Start a track at the origin heading along x.
-    pub fn builder(gauge: f64, rail_profile: RailProfile) -> TrackBuilder {
+    pub(crate) fn builder(gauge: f64, rail_profile: RailProfile) -> TrackBuilder {
         TrackBuilder {
             track: Track {
                 segments: Vec::new(),
@@ -513,17 +513,17 @@ impl Track {
         builder.build()
     }
 
-    pub fn segments(&self) -> &[Segment] {
+    pub(crate) fn segments(&self) -> &[Segment] {
         &self.segments
     }
 
-    pub fn length(&self) -> f64 {
+    pub(crate) fn length(&self) -> f64 {
         self.segments.last().map_or(0.0, |s| s.start_s + s.length)
     }
 
     /// The index of the segment that holds `s` (the first one before the start, the last after
     /// the end).
-    pub fn segment_index(&self, s: f64) -> usize {
+    pub(crate) fn segment_index(&self, s: f64) -> usize {
         let index = self
             .segments
             .partition_point(|seg| seg.start_s + seg.length <= s);
@@ -565,14 +565,14 @@ impl Track {
         seg.heading_at(sigma)
     }
 
-    pub fn curvature(&self, s: f64) -> f64 {
+    pub(crate) fn curvature(&self, s: f64) -> f64 {
         let (seg, sigma) = self.local(s);
         seg.curvature_at(sigma)
     }
 
     /// d(curvature)/ds (1/m^2): constant in a transition, zero elsewhere (a jump at the ends of
     /// a transition). With the speed V it gives the heading's angular acceleration V^2 dk/ds.
-    pub fn curvature_rate(&self, s: f64) -> f64 {
+    pub(crate) fn curvature_rate(&self, s: f64) -> f64 {
         let (seg, _) = self.local(s);
         match seg.kind {
             SegmentKind::Transition {
@@ -627,7 +627,7 @@ impl Track {
     }
 
     /// Lateral offset of a rail's crown from the centre line (m, signed: positive left).
-    pub fn rail_crown_offset(&self, side: Side) -> f64 {
+    pub(crate) fn rail_crown_offset(&self, side: Side) -> f64 {
         side.sign() * (0.5 * self.gauge + self.rail_profile.gauge_face_to_crown)
     }
 
@@ -637,8 +637,9 @@ impl Track {
         frame.position + self.rail_crown_offset(side) * frame.lateral
     }
 
+    #[cfg(test)]
     /// The centre of a rail's head circle at `s` (one head radius below the crown).
-    pub fn rail_head_centre(&self, s: f64, side: Side) -> Vector3<f64> {
+    pub(crate) fn rail_head_centre(&self, s: f64, side: Side) -> Vector3<f64> {
         let frame = self.frame(s);
         frame.position + self.rail_crown_offset(side) * frame.lateral
             - self.rail_profile.head_radius * frame.up
@@ -659,7 +660,7 @@ impl Track {
     /// so). The condition's slope in s is `-(1 - kappa (p - r) . l)`, with `l = z x t` the level
     /// lateral direction (dt/ds = kappa l; the cant tilts the track's lateral vector, not t).
     /// Converges to rounding in one to three steps.
-    pub fn foot_near(&self, point: &Vector3<f64>, start: TrackFrame) -> TrackFrame {
+    pub(crate) fn foot_near(&self, point: &Vector3<f64>, start: TrackFrame) -> TrackFrame {
         let mut frame = start;
         for _ in 0..4 {
             let d = point - frame.position;

@@ -15,31 +15,31 @@ use crate::track::Track;
 /// One driven track frame: the indices of its x, y and heading in the driven list, and its arc
 /// length ahead of A.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DrivenFrame {
-    pub x: usize,
-    pub y: usize,
-    pub heading: usize,
-    pub ahead_of_a: f64,
+pub(crate) struct DrivenFrame {
+    pub(crate) x: usize,
+    pub(crate) y: usize,
+    pub(crate) heading: usize,
+    pub(crate) ahead_of_a: f64,
 }
 
 /// All the track frames of a vehicle, moving together at `speed`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TrackDrive {
-    pub frames: Vec<DrivenFrame>,
+pub(crate) struct TrackDrive {
+    pub(crate) frames: Vec<DrivenFrame>,
     /// V (m/s).
-    pub speed: f64,
+    pub(crate) speed: f64,
     /// A's arc length at t = 0 (m).
-    pub start_s: f64,
+    pub(crate) start_s: f64,
 }
 
 impl TrackDrive {
     /// A's arc length at time t.
-    pub fn arc_length_of_a(&self, t: f64) -> f64 {
+    pub(crate) fn arc_length_of_a(&self, t: f64) -> f64 {
         self.start_s + self.speed * t
     }
 
     /// Writes `[value, rate, acceleration]` of every driven coordinate at time t.
-    pub fn drive(&self, track: &Track, t: f64, driven: &mut [[f64; 3]]) {
+    pub(crate) fn drive(&self, track: &Track, t: f64, driven: &mut [[f64; 3]]) {
         let v = self.speed;
         for f in &self.frames {
             let s = self.arc_length_of_a(t) + f.ahead_of_a;

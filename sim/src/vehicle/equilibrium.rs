@@ -14,7 +14,7 @@ use super::{Vehicle, VehicleError, VehicleWorkspace};
 use nalgebra::{DMatrix, DVector};
 
 /// Newton stops when every independent acceleration is below this (m/s^2 or rad/s^2).
-pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
+pub(crate) const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
 const MAX_EQUILIBRIUM_ITERATIONS: usize = 20;
 /// Forward-difference step of the Jacobian (m or rad); the accelerations are smooth in the
 /// positions at this scale (spring, gravity and creep terms).
@@ -47,7 +47,7 @@ impl Vehicle {
 
     /// [`Vehicle::steady_rolling`] searched from the positions of `y` (the rates are those of
     /// steady rolling whatever `y` holds).
-    pub fn steady_rolling_from(
+    pub(crate) fn steady_rolling_from(
         &self,
         ws: &mut VehicleWorkspace,
         mut y: Vec<f64>,

@@ -11,30 +11,30 @@ use crate::track::Side;
 pub struct WheelLayout {
     /// `fl`, `fr`, `rl`, `rr`: front/rear, left/right in the direction of travel.
     pub name: &'static str,
-    pub sensor: &'static str,
+    pub(crate) sensor: &'static str,
     pub side: Side,
-    pub radius_parameter: &'static str,
-    pub spin: &'static str,
+    pub(crate) radius_parameter: &'static str,
+    pub(crate) spin: &'static str,
 }
 
 /// A massless frame the runtime drives along the track centre line (parts/track_frame.toml).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackFrameLayout {
-    pub x: &'static str,
-    pub y: &'static str,
-    pub heading: &'static str,
+pub(crate) struct TrackFrameLayout {
+    pub(crate) x: &'static str,
+    pub(crate) y: &'static str,
+    pub(crate) heading: &'static str,
     /// The runtime parameter giving this frame's arc length ahead of A (`None`: A's own frame).
-    pub ahead_of_a: Option<&'static str>,
+    pub(crate) ahead_of_a: Option<&'static str>,
 }
 
 /// A body reported in bodies.csv, by the sensor at its centre of mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BodyLayout {
     pub name: &'static str,
-    pub sensor: &'static str,
+    pub(crate) sensor: &'static str,
     /// Spins about its y axis (wheels, wheelsets): its angles are yaw-roll-spin (z-x-y), so the
     /// spin angle may grow without the angles flipping.
-    pub spins: bool,
+    pub(crate) spins: bool,
 }
 
 /// The parts of a bogie model the vehicle needs.
@@ -43,15 +43,15 @@ pub struct VehicleLayout {
     pub model: &'static str,
     pub description: &'static str,
     pub wheels: [WheelLayout; 4],
-    pub track_frames: [TrackFrameLayout; 2],
-    pub bodies: &'static [BodyLayout],
+    pub(crate) track_frames: [TrackFrameLayout; 2],
+    pub(crate) bodies: &'static [BodyLayout],
     /// Static load check (docs/models.md): the bias of the frame's vertical coordinate at rest is
     /// the weight of the frame and everything under it; the bias of the coach's pitch about A,
     /// over the lever from A to B, is the coach's share at B.
-    pub frame_vertical: &'static str,
-    pub coach_pitch: &'static str,
-    pub point_a: &'static str,
-    pub point_b: &'static str,
+    pub(crate) frame_vertical: &'static str,
+    pub(crate) coach_pitch: &'static str,
+    pub(crate) point_a: &'static str,
+    pub(crate) point_b: &'static str,
 }
 
 const TRACK_FRAMES: [TrackFrameLayout; 2] = [
@@ -103,7 +103,7 @@ const fn body(name: &'static str, sensor: &'static str, spins: bool) -> BodyLayo
 }
 
 /// BW: two wheelsets, one spin per axle.
-pub const BW: VehicleLayout = VehicleLayout {
+pub(crate) const BW: VehicleLayout = VehicleLayout {
     model: "bw",
     description: "bogie on wheelsets",
     wheels: [
@@ -126,7 +126,7 @@ pub const BW: VehicleLayout = VehicleLayout {
 };
 
 /// BI: locked axles, one spin per wheel.
-pub const BI: VehicleLayout = VehicleLayout {
+pub(crate) const BI: VehicleLayout = VehicleLayout {
     model: "bi",
     description: "bogie on independent wheels",
     wheels: [
@@ -153,7 +153,7 @@ pub const BI: VehicleLayout = VehicleLayout {
 };
 
 /// BA: the articulated bogie, big front and small rear independent wheels on steered carriers.
-pub const BA: VehicleLayout = VehicleLayout {
+pub(crate) const BA: VehicleLayout = VehicleLayout {
     model: "ba",
     description: "articulated bogie",
     wheels: [
@@ -210,7 +210,7 @@ pub const BA: VehicleLayout = VehicleLayout {
 };
 
 /// Every bogie the study compares, in the order `tram run` runs them.
-pub const ALL: &[VehicleLayout] = &[BW, BI, BA];
+pub(crate) const ALL: &[VehicleLayout] = &[BW, BI, BA];
 
 /// The layout of a compiled-in bogie model.
 pub fn layout(model: &str) -> Option<&'static VehicleLayout> {

@@ -21,20 +21,20 @@ mod ode;
 mod sample;
 mod tread;
 
-pub use drive::{DrivenFrame, TrackDrive};
+pub(crate) use drive::{DrivenFrame, TrackDrive};
 pub use equilibrium::SteadyRolling;
 pub use layout::{BodyLayout, VehicleLayout, WheelLayout};
 pub use ode::VehicleOde;
 pub use sample::{
     BodyPose, Report, Sample, WHEEL_FIELDS, WheelField, WheelSample, body_pose, wheel_fields_of,
 };
-pub use tread::{TreadCache, TreadConstraints, TreadRows, TreadWheel, tread_row, wheel_geometry};
+pub use tread::TreadWheel;
+pub(crate) use tread::{TreadCache, TreadConstraints, TreadRows};
 
 use crate::constraints::{
     ConstrainedSystem, ConstraintError, Reducer, ReducerOptions, RuntimeConstraint, TimeInputs,
 };
 use crate::contact::kinematics::{TreadKinematics, WheelState, tread_kinematics_at};
-use crate::contact::tread_geometry::TreadGeometry;
 use crate::contact::{
     ContactError, CreepForces, FlangeContact, FlangeFace, FlangeParameters, GrooveParameters,
     TreadShape, WheelGeometry, WheelRailModel,
@@ -60,34 +60,34 @@ pub const NORMAL_FORCE_TOLERANCE: f64 = 1e-4;
 /// allows, and never below 1e-12 m (rounding on coordinates of tens of metres). The study's
 /// atol of 1e-8 m gives 1e-10 m: fewer Newton corrections than at 1e-12 m for the same wheel
 /// forces (docs/performance.md, "The vehicle's tolerances").
-pub fn assembly_tolerance(atol: f64) -> f64 {
+pub(crate) fn assembly_tolerance(atol: f64) -> f64 {
     (0.01 * atol).max(1e-12)
 }
 
 /// Iteration limit of the normal-creep loop (it contracts by 0.01 to 0.02 per iteration; from
 /// the 1 to 40 N by which a new step's state moves the loads it takes 3 to 4).
-pub const MAX_LOOP_ITERATIONS: usize = 60;
+pub(crate) const MAX_LOOP_ITERATIONS: usize = 60;
 /// The wheels must stand over their rails at the model's reference pose to this (m).
 const WHEEL_PLACEMENT_TOLERANCE: f64 = 1e-3;
 
 /// What the vehicle needs beyond the compiled model: track, speed, parameter values, contact laws.
 #[derive(Debug, Clone)]
-pub struct VehicleSettings {
-    pub track: Track,
+pub(crate) struct VehicleSettings {
+    pub(crate) track: Track,
     /// V (m/s), constant, along the centre line.
-    pub speed: f64,
+    pub(crate) speed: f64,
     /// Runtime parameter values replacing the model's defaults, by name.
-    pub parameters: Vec<(String, f64)>,
+    pub(crate) parameters: Vec<(String, f64)>,
     /// Tread contact laws and friction.
-    pub contact: WheelRailModel,
-    pub flange: FlangeParameters,
+    pub(crate) contact: WheelRailModel,
+    pub(crate) flange: FlangeParameters,
     /// `None` on rails without a groove.
-    pub groove: Option<GrooveParameters>,
+    pub(crate) groove: Option<GrooveParameters>,
     /// Arc length of the front wheels at t = 0 (m); the study starts them at the track's start.
-    pub front_wheels_at: f64,
+    pub(crate) front_wheels_at: f64,
     /// Newton on the constraint positions stops at this residual (m or rad);
     /// [`assembly_tolerance`] gives it for an integrator's atol.
-    pub assembly_tolerance: f64,
+    pub(crate) assembly_tolerance: f64,
 }
 
 /// Why building or evaluating a vehicle failed.
@@ -155,7 +155,7 @@ impl From<ConstraintError> for VehicleError {
 pub struct Wheel {
     pub layout: WheelLayout,
     pub geometry: WheelGeometry,
-    pub shape: TreadShape,
+    pub(crate) shape: TreadShape,
     /// Index of its spin coordinate.
     pub spin: usize,
 }
@@ -164,7 +164,7 @@ pub struct Wheel {
 #[derive(Debug, Clone, Copy)]
 pub struct ReportedBody {
     pub layout: BodyLayout,
-    pub sensor: usize,
+    pub(crate) sensor: usize,
 }
 
 /// The coordinates and sensors of the static load check (see [`VehicleLayout`]).
@@ -183,8 +183,7 @@ pub struct Vehicle {
     tread: TreadConstraints,
     pub wheels: Vec<Wheel>,
     pub bodies: Vec<ReportedBody>,
-    pub contact: WheelRailModel,
-    pub flange: FlangeParameters,
+    pub(crate) contact: WheelRailModel,
     /// Runtime parameter values, in the model's order.
     pub params: Vec<f64>,
     static_load: StaticLoad,
@@ -197,14 +196,13 @@ pub struct Vehicle {
 #[derive(Debug, Clone, Copy)]
 pub struct WheelEval {
     pub state: WheelState,
-    pub geometry: TreadGeometry,
     pub kinematics: TreadKinematics,
     /// Tread normal force (N), the multiplier: negative when the rail would have to pull.
     pub normal_force: f64,
     /// The normal force the creep forces were computed with (agrees with `normal_force` to the
     /// loop's tolerance).
-    pub creep_load: f64,
-    pub creep: CreepForces,
+    pub(crate) creep_load: f64,
+    pub(crate) creep: CreepForces,
     /// Tangential force and spin moment of the tread on the wheel, ground frame.
     pub tread_force: Vector3<f64>,
     pub tread_moment: Vector3<f64>,
@@ -214,13 +212,13 @@ pub struct WheelEval {
 
 /// Counters of a workspace.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct VehicleStats {
-    pub evaluations: usize,
-    pub loop_iterations: usize,
+pub(crate) struct VehicleStats {
+    pub(crate) evaluations: usize,
+    pub(crate) loop_iterations: usize,
     /// Largest last change of a normal force in the loop (N).
-    pub max_loop_residual: f64,
+    pub(crate) max_loop_residual: f64,
     /// Largest |gap| after assembly (m).
-    pub max_constraint_residual: f64,
+    pub(crate) max_constraint_residual: f64,
 }
 
 /// The flange and groove contacts' part of a workspace.
@@ -246,13 +244,13 @@ pub struct VehicleWorkspace {
     /// The wheels at the last evaluated state.
     pub wheels: Vec<WheelEval>,
     /// q'' at the last evaluated state.
-    pub qdd: Vec<f64>,
-    pub stats: VehicleStats,
+    pub(crate) qdd: Vec<f64>,
+    pub(crate) stats: VehicleStats,
 }
 
 impl Vehicle {
     /// Builds the vehicle of `layout` on the compiled `model`.
-    pub fn new(
+    pub(crate) fn new(
         model: Box<dyn Dynamics + Send + Sync>,
         layout: &'static VehicleLayout,
         settings: VehicleSettings,
@@ -322,7 +320,6 @@ impl Vehicle {
             wheels,
             bodies,
             contact: settings.contact,
-            flange: settings.flange,
             params,
             static_load,
             track_joints,
@@ -340,11 +337,11 @@ impl Vehicle {
     pub fn model(&self) -> &dyn Dynamics {
         self.model.as_ref()
     }
-    pub fn track(&self) -> &Track {
+    pub(crate) fn track(&self) -> &Track {
         &self.tread.track
     }
     /// The prescribed motion of the track frames.
-    pub fn drive(&self) -> &TrackDrive {
+    pub(crate) fn drive(&self) -> &TrackDrive {
         &self.tread.drive
     }
     pub fn nq(&self) -> usize {
@@ -355,7 +352,7 @@ impl Vehicle {
         self.nq() - self.model.constraint_count() - self.tread.wheels.len()
     }
     /// Index of the first tread row among the multipliers.
-    pub fn first_tread_row(&self) -> usize {
+    pub(crate) fn first_tread_row(&self) -> usize {
         self.model.constraint_count()
     }
 
@@ -492,7 +489,7 @@ impl Vehicle {
     }
 
     /// The [`Vehicle::event_functions`] at the state last evaluated in `ws`.
-    pub fn event_functions_of(&self, ws: &VehicleWorkspace, g: &mut [f64]) {
+    pub(crate) fn event_functions_of(&self, ws: &VehicleWorkspace, g: &mut [f64]) {
         let (gaps, crossings) = g.split_at_mut(2 * ws.wheels.len());
         for (pair, w) in gaps.chunks_mut(2).zip(&ws.wheels) {
             pair[0] = w.flange.gap;
@@ -513,7 +510,7 @@ impl Vehicle {
     /// (infinite if none): the frames' prescribed heading acceleration V^2 dkappa/ds jumps
     /// there, and with it the right-hand side. (The integrator's margin either side of it,
     /// 1e-9 s, puts a frame 7e-9 m from the joint, far above the rounding of its arc length.)
-    pub fn next_drive_jump(&self, t: f64) -> f64 {
+    pub(crate) fn next_drive_jump(&self, t: f64) -> f64 {
         let drive = self.drive();
         let times = drive.frames.iter().flat_map(|f| {
             let s0 = drive.arc_length_of_a(0.0) + f.ahead_of_a;
@@ -753,7 +750,6 @@ impl Vehicle {
             let load = if fresh { 0.0 } else { wheels[i].normal_force };
             let eval = WheelEval {
                 state,
-                geometry,
                 kinematics,
                 normal_force: load,
                 creep_load: load,
@@ -807,7 +803,7 @@ impl Vehicle {
     /// The weight the bogie carries at the state `y` (N), from the model alone: the gravity
     /// load of the frame's vertical coordinate at rest (the frame and everything under it) plus
     /// the coach's share at B, its gravity moment about A over the horizontal lever A-B.
-    pub fn carried_weight(&self, ws: &mut VehicleWorkspace, t: f64, y: &[f64]) -> f64 {
+    pub(crate) fn carried_weight(&self, ws: &mut VehicleWorkspace, t: f64, y: &[f64]) -> f64 {
         let n = self.nq();
         self.drive_at(ws, t);
         let at_rest: Vec<[f64; 3]> = ws.driven.iter().map(|d| [d[0], 0.0, 0.0]).collect();
@@ -832,7 +828,7 @@ impl Vehicle {
 
     /// The free coordinates' values at the model's defaults: all zero (the design pose), with
     /// every wheel spinning at V / r.
-    pub fn rolling_state(&self) -> Vec<f64> {
+    pub(crate) fn rolling_state(&self) -> Vec<f64> {
         let n = self.nq();
         let mut y = vec![0.0; 2 * n];
         for (w, tread) in self.wheels.iter().zip(&self.tread.wheels) {
@@ -852,10 +848,10 @@ impl VehicleWorkspace {
     pub fn state(&self) -> (&[f64], &[f64]) {
         (&self.q, &self.qd)
     }
-    pub fn reducer(&self) -> &Reducer {
+    pub(crate) fn reducer(&self) -> &Reducer {
         &self.reducer
     }
-    pub fn reducer_mut(&mut self) -> &mut Reducer {
+    pub(crate) fn reducer_mut(&mut self) -> &mut Reducer {
         &mut self.reducer
     }
 }

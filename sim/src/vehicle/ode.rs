@@ -11,11 +11,11 @@ use crate::integrate::OdeSystem;
 /// second, the scale of the bogies' lateral motions (modes of 1 to 10 Hz). Against 1 s (the
 /// coordinates' weight) it saves right-hand sides at a similar force error; 0.01 s costs
 /// accuracy (docs/performance.md, "The vehicle's tolerances").
-pub const RATE_TOLERANCE_TIME: f64 = 0.1;
+pub(crate) const RATE_TOLERANCE_TIME: f64 = 0.1;
 
 pub struct VehicleOde<'a> {
-    pub vehicle: &'a Vehicle,
-    pub ws: &'a mut VehicleWorkspace,
+    pub(crate) vehicle: &'a Vehicle,
+    pub(crate) ws: &'a mut VehicleWorkspace,
     /// Kept by a run whose step ends reuse the evaluation at the integrator's last Newton
     /// iterate ([`StepEndEvaluation`]); `None`: each use evaluates.
     step_end: Option<StepEndEvaluation>,
@@ -30,7 +30,7 @@ impl<'a> VehicleOde<'a> {
         }
     }
     /// The ODE that keeps a [`StepEndEvaluation`].
-    pub fn reusing_step_ends(vehicle: &'a Vehicle, ws: &'a mut VehicleWorkspace) -> Self {
+    pub(crate) fn reusing_step_ends(vehicle: &'a Vehicle, ws: &'a mut VehicleWorkspace) -> Self {
         let step_end = StepEndEvaluation {
             rhs_t: f64::NAN,
             evaluated_t: f64::NAN,
@@ -42,7 +42,7 @@ impl<'a> VehicleOde<'a> {
         }
     }
     /// Whether the workspace's evaluation stands for (t, y).
-    pub fn evaluated_at(&self, t: f64, y: &[f64]) -> bool {
+    pub(crate) fn evaluated_at(&self, t: f64, y: &[f64]) -> bool {
         self.step_end
             .as_ref()
             .is_some_and(|e| e.evaluated_t == t && e.evaluated_y == y)

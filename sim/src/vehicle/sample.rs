@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 
 /// Y/Q divides by at least this wheel load (N), so that an unloading wheel gives a large ratio
 /// (as it should: nothing holds it on the rail) rather than a division by zero.
-pub const Y_OVER_Q_MIN_LOAD: f64 = 1.0;
+pub(crate) const Y_OVER_Q_MIN_LOAD: f64 = 1.0;
 
 /// One wheel at one instant (the columns of wheels.csv).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -57,13 +57,17 @@ pub struct WheelSample {
 
 /// Y and Q of a force of the rail on a wheel running on the `side` rail (see [`WheelSample`]):
 /// its components along the track's lateral towards the centre and along the track's up.
-pub fn lateral_and_vertical(force: &Vector3<f64>, track: &TrackFrame, side: Side) -> (f64, f64) {
+pub(crate) fn lateral_and_vertical(
+    force: &Vector3<f64>,
+    track: &TrackFrame,
+    side: Side,
+) -> (f64, f64) {
     let inwards = -side.sign() * track.lateral;
     (force.dot(&inwards), force.dot(&track.up))
 }
 
 /// Y / Q with the wheel load floored at [`Y_OVER_Q_MIN_LOAD`].
-pub fn y_over_q(y: f64, q: f64) -> f64 {
+pub(crate) fn y_over_q(y: f64, q: f64) -> f64 {
     y / q.max(Y_OVER_Q_MIN_LOAD)
 }
 
@@ -73,14 +77,14 @@ pub fn y_over_q(y: f64, q: f64) -> f64 {
 /// Fy xi_y + Mz xi_sp) v; in Kalker's linear theory the C23 cross terms of Fy xi_y and Mz xi_sp
 /// cancel, so the sum is -c^2 G C22 xi_y^2 - c^4 G C33 xi_sp^2 and never negative). In the study
 /// it is below 1 N of tread values of tens to hundreds (docs/results.md).
-pub fn tread_t_gamma(creep: &CreepForces, creepage: &Creepage) -> f64 {
+pub(crate) fn tread_t_gamma(creep: &CreepForces, creepage: &Creepage) -> f64 {
     -(creep.fx * creepage.longitudinal + creep.fy * creepage.lateral + creep.mz * creepage.spin)
 }
 
 /// T-gamma of a flange (or groove) contact (N): the friction force times the sliding velocity,
 /// over the rolling speed `reference_speed` (the tread creepages' reference, so that tread and
 /// flange add as energies per metre rolled).
-pub fn flange_t_gamma(contact: &FlangeContact, reference_speed: f64) -> f64 {
+pub(crate) fn flange_t_gamma(contact: &FlangeContact, reference_speed: f64) -> f64 {
     let friction = contact.force - contact.normal_force * contact.normal;
     -friction.dot(&contact.sliding_velocity) / reference_speed
 }
@@ -111,9 +115,9 @@ pub struct Sample {
 pub struct WheelField {
     pub name: &'static str,
     /// A column of the time histories (wheels.csv).
-    pub in_histories: bool,
+    pub(crate) in_histories: bool,
     /// Summarised (peak and steady value) in summary.json.
-    pub in_summary: bool,
+    pub(crate) in_summary: bool,
 }
 
 /// The one list of [`WheelSample`]'s fields: the table [`WHEEL_FIELDS`] and
@@ -135,7 +139,7 @@ macro_rules! wheel_fields {
                 [$(self.$field),*]
             }
             /// The sample of [`WheelSample::values`].
-            pub fn from_values(values: [f64; WHEEL_FIELDS.len()]) -> Self {
+            pub(crate) fn from_values(values: [f64; WHEEL_FIELDS.len()]) -> Self {
                 let [$($field),*] = values;
                 WheelSample { $($field),* }
             }
@@ -172,7 +176,7 @@ pub enum Report {
 }
 
 impl WheelField {
-    pub const fn in_report(&self, report: Report) -> bool {
+    pub(crate) const fn in_report(&self, report: Report) -> bool {
         match report {
             Report::Histories => self.in_histories,
             Report::Summary => self.in_summary,
@@ -212,7 +216,7 @@ impl WheelSample {
     /// `sum_j weights[j] * samples[j]` field by field, with Y/Q taken again from the combined
     /// Y and Q (a ratio is not linear): the value of an interpolating polynomial through the
     /// samples when the weights are its Lagrange weights.
-    pub fn combination<'a>(weighted: impl Iterator<Item = (f64, &'a WheelSample)>) -> Self {
+    pub(crate) fn combination<'a>(weighted: impl Iterator<Item = (f64, &'a WheelSample)>) -> Self {
         let mut sum = [0.0; WHEEL_FIELDS.len()];
         for (w, s) in weighted {
             for (total, value) in sum.iter_mut().zip(s.values()) {
@@ -241,7 +245,7 @@ impl Vehicle {
 
     /// Each reported body's angular velocity about its own y axis (rad/s; the spin of a wheel
     /// or wheelset) at the state last evaluated in `ws`, in the layout's body order.
-    pub fn body_spin_rates(&self, ws: &VehicleWorkspace, out: &mut Vec<f64>) {
+    pub(crate) fn body_spin_rates(&self, ws: &VehicleWorkspace, out: &mut Vec<f64>) {
         out.clear();
         out.extend(self.bodies.iter().map(|b| {
             let s = &ws.sensors[b.sensor];

@@ -21,17 +21,17 @@ use nalgebra::{Matrix3, Vector3};
 pub struct TreadWheel {
     /// Index of the wheel-centre sensor (on the spinning body; its y axis is the axle).
     pub sensor: usize,
-    pub side: Side,
+    pub(crate) side: Side,
     /// Rolling radius r0 (m).
-    pub radius: f64,
+    pub(crate) radius: f64,
     /// Arc length of the wheel ahead of A at the design pose (m): with A's arc length, where
     /// along the track the wheel is to within millimetres, the start of the contact's search.
-    pub lead: f64,
+    pub(crate) lead: f64,
 }
 
 /// The wheel's centre and axle from its sensor, and the contact geometry there; `s_hint` is an
 /// arc length near the wheel's (the drive's for its lead).
-pub fn wheel_geometry(
+pub(crate) fn wheel_geometry(
     track: &Track,
     wheel: &TreadWheel,
     sensor: &SensorKinematics,
@@ -44,7 +44,7 @@ pub fn wheel_geometry(
 }
 
 /// One row to the velocity level: `Phi`, `Phi_q` (over the free coordinates) and `Phi_t`.
-pub fn tread_row(
+pub(crate) fn tread_row(
     geometry: &TreadGeometry,
     sensor: &SensorKinematics,
     qd: &[f64],
@@ -68,7 +68,7 @@ pub fn tread_row(
 }
 
 /// The row's `gamma` (the acceleration level): from the sensor's acceleration bias.
-pub fn tread_gamma(geometry: &TreadGeometry, sensor: &SensorKinematics) -> f64 {
+pub(crate) fn tread_gamma(geometry: &TreadGeometry, sensor: &SensorKinematics) -> f64 {
     let n = geometry.normal;
     let r = geometry.foot_offset();
     let v = Vector3::from(sensor.velocity);
@@ -86,15 +86,15 @@ pub fn tread_gamma(geometry: &TreadGeometry, sensor: &SensorKinematics) -> f64 {
 /// prescribed motion along it: together with a wheel's lead they say where to look for its
 /// contact, so no evaluation has to search the whole track. [`TreadRows`] evaluates them.
 #[derive(Debug, Clone)]
-pub struct TreadConstraints {
-    pub track: Track,
-    pub drive: TrackDrive,
-    pub wheels: Vec<TreadWheel>,
+pub(crate) struct TreadConstraints {
+    pub(crate) track: Track,
+    pub(crate) drive: TrackDrive,
+    pub(crate) wheels: Vec<TreadWheel>,
 }
 
 impl TreadConstraints {
     /// Where to start the search for a wheel's contact at time t.
-    pub fn arc_length_hint(&self, wheel: &TreadWheel, t: f64) -> f64 {
+    pub(crate) fn arc_length_hint(&self, wheel: &TreadWheel, t: f64) -> f64 {
         self.drive.arc_length_of_a(t) + wheel.lead
     }
 }
@@ -111,15 +111,15 @@ const SEARCH_OFFSET_REACH: f64 = 0.2;
 /// between evaluations): one arc-length iteration fewer than from the hint. Workspace data,
 /// one per worker.
 #[derive(Debug, Clone, Default)]
-pub struct TreadCache {
+pub(crate) struct TreadCache {
     /// Per wheel: the pose's key, its geometry, and the contact's arc length less the hint.
     entries: Vec<Option<([f64; 6], TreadGeometry, f64)>>,
-    pub hits: usize,
-    pub misses: usize,
+    pub(crate) hits: usize,
+    pub(crate) misses: usize,
 }
 
 impl TreadCache {
-    pub fn new(wheels: usize) -> Self {
+    pub(crate) fn new(wheels: usize) -> Self {
         TreadCache {
             entries: vec![None; wheels],
             hits: 0,
@@ -128,7 +128,7 @@ impl TreadCache {
     }
 
     /// The geometry of wheel `i` at the pose of `sensor`, computed only if the pose changed.
-    pub fn geometry(
+    pub(crate) fn geometry(
         &mut self,
         rows: &TreadConstraints,
         i: usize,
@@ -162,9 +162,9 @@ impl TreadCache {
 }
 
 /// The tread rows with a workspace's cache, as one runtime constraint.
-pub struct TreadRows<'a> {
-    pub rows: &'a TreadConstraints,
-    pub cache: &'a std::cell::RefCell<TreadCache>,
+pub(crate) struct TreadRows<'a> {
+    pub(crate) rows: &'a TreadConstraints,
+    pub(crate) cache: &'a std::cell::RefCell<TreadCache>,
 }
 
 impl RuntimeConstraint for TreadRows<'_> {
