@@ -290,6 +290,12 @@ impl Scenario {
         if positive && value <= 0.0 {
             p.0.push(problem(format!("must be positive, got {value}")));
         }
+        if carries_weight(name) && value <= 0.0 {
+            p.0.push(problem(format!(
+                "must be positive: a vertical suspension stiffness carries the weight (the static deflection is the load over it), got {value}"
+            )));
+            return;
+        }
         if non_negative && value < 0.0 {
             p.0.push(problem(format!("must not be negative, got {value}")));
         }
@@ -357,6 +363,12 @@ impl Scenario {
             },
         )
     }
+}
+
+/// A vertical suspension stiffness (`k_sec_vert`, `k_prim_vert`): the static equilibrium
+/// divides the weight it carries by it, so it must be positive (zero has no equilibrium).
+fn carries_weight(name: &str) -> bool {
+    name.starts_with("k_") && name.ends_with("_vert")
 }
 
 /// What a problem is about.
@@ -493,6 +505,16 @@ mod tests {
             ]
         );
         assert_eq!(keys[4], "coach_mass: must be positive, got -5");
+        let soft = Scenario::resolve(&ScenarioRequest {
+            set: vec![("k_sec_vert".into(), 0.0), ("k_prim_lat".into(), 0.0)],
+            ..Default::default()
+        })
+        .unwrap_err();
+        assert_eq!(soft.0.len(), 1, "{soft}");
+        assert!(
+            soft.to_string().starts_with("--set k_sec_vert: must be positive: a vertical suspension stiffness carries the weight"),
+            "{soft}"
+        );
         let short_step = Scenario::resolve(&ScenarioRequest {
             duration: Some(0.5),
             output_step: Some(1.0),

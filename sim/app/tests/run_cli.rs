@@ -200,28 +200,26 @@ fn wheel_lift_is_reported_as_a_result() {
 }
 
 /// A run that cannot be solved fails with its time and cause and exit code 1, and keeps what it
-/// wrote (here nothing beyond t = 0: no secondary spring, so the coach cannot be carried).
+/// wrote (here nothing beyond t = 0: a steering pivot so stiff that the reduced equations
+/// overflow).
 #[test]
 fn failed_run_says_when_and_why_and_keeps_its_results() {
     let dir = out_dir("fail");
     let o = tram(&[
         "run",
         "--model",
-        "bi",
+        "ba",
         "--out",
         dir.to_str().unwrap(),
         "--set",
-        "k_sec_vert=0",
+        "k_steer_pivot=1e300",
         "--duration",
         "0.1",
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("error: bi failed at t = 0.0000 s: static equilibrium"),
-        "{err}"
-    );
-    let s: serde_json::Value = serde_json::from_str(&read(&dir.join("bi/summary.json"))).unwrap();
+    assert!(err.contains("error: ba failed at t = 0.0000 s: "), "{err}");
+    let s: serde_json::Value = serde_json::from_str(&read(&dir.join("ba/summary.json"))).unwrap();
     assert_eq!(s["status"], "failed");
     assert!(
         s["failure"]["cause"]
@@ -230,7 +228,25 @@ fn failed_run_says_when_and_why_and_keeps_its_results() {
             .contains("non-finite"),
         "{s}"
     );
-    assert!(read(&dir.join("bi/wheels.csv")).starts_with("t,wheel,"));
+    assert!(read(&dir.join("ba/wheels.csv")).starts_with("t,wheel,"));
+}
+
+/// A parameter the static equilibrium divides by is refused before anything runs, by name and
+/// with its range (it failed later, as "non-finite value in mass matrix or forces").
+#[test]
+fn a_vertical_stiffness_of_zero_is_an_input_error() {
+    for (model, name) in [("bi", "k_sec_vert"), ("bw", "k_prim_vert")] {
+        let dir = out_dir("soft");
+        let set = format!("{name}=0");
+        let o = tram(&["run", "--model", model, "--out", dir.to_str().unwrap(), "--set", &set]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(&format!("--set {name}: must be positive: a vertical suspension stiffness carries the weight")),
+            "{err}"
+        );
+        assert!(!dir.exists(), "nothing is written");
+    }
 }
 
 /// `--json` prints the summaries as one array (the files' contents, timing apart), no table.

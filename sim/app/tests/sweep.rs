@@ -395,8 +395,8 @@ fn an_interrupted_sweep_resumes_to_the_same_rows() {
     assert_eq!(read_summary(&dir).1, after);
 }
 
-/// No vertical secondary stiffness: the coach has no static equilibrium. That case's row says
-/// so with empty figures; the other case of the sweep finishes; the exit code says a run failed.
+/// A steering pivot so stiff that BA's reduced equations overflow at t = 0: that case's row says
+/// so with empty figures; the other cases of the sweep finish; the exit code says a run failed.
 #[test]
 fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
     let dir = out_dir("failing");
@@ -405,9 +405,9 @@ fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
         "--out",
         s(&dir),
         "--model",
-        "bw",
+        "ba",
         "--grid",
-        "k_sec_vert=0,320000,640000",
+        "k_steer_pivot=1e300,5000,10000",
         "--duration",
         "0.3",
         "--output-step",
@@ -420,12 +420,9 @@ fn a_failing_case_is_reported_in_its_row_and_the_others_finish() {
     let (_, rows) = read_summary(&dir);
     assert_eq!(rows.len(), 3);
     let failed = &rows[&0];
-    assert_eq!(failed["k_sec_vert"], "0");
+    assert_eq!(failed["k_steer_pivot"], "1e300");
     assert!(failed["status"].starts_with("failed"), "{failed:?}");
-    assert!(
-        failed["status"].contains("static equilibrium"),
-        "{failed:?}"
-    );
+    assert!(failed["status"].contains("non-finite"), "{failed:?}");
     assert_eq!(failed["steps"], "");
     assert_eq!(failed["fl_n_tread_peak"], "");
     for id in [1, 2] {
@@ -493,6 +490,10 @@ fn bad_grids_are_errors_before_any_run() {
             "--curve must be left or right",
         ),
         (vec!["--grid", "k_sec_lat=1e6,-1"], "must not be negative"),
+        (
+            vec!["--grid", "k_prim_vert=1e6,0"],
+            "--set k_prim_vert: must be positive: a vertical suspension stiffness",
+        ),
         (vec!["--grid", "coach_mass=abc"], "`abc` is not a number"),
         (vec!["--grid", "speed=6", "--speed", "7"], "both swept"),
         (vec!["--grid", "speed"], "is not NAME=V1,V2"),
