@@ -363,6 +363,37 @@ fn generate_refuses_to_write_over_the_spec_or_a_foreign_file() {
     );
 }
 
+/// A mass set negative through --state, or a massless body on its own joint, leaves M without
+/// a positive pivot: an input error naming the coordinate, not a negative-definite M.
+#[test]
+fn eval_refuses_a_mass_matrix_that_is_not_positive_definite() {
+    let state = temp_file("negative_mass.json", br#"{"params": {"m2": -1}}"#);
+    let o = tram(&["eval", "double_pendulum", "--state", state.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(stdout(&o).is_empty());
+    assert!(
+        stderr(&o).starts_with(
+            "error: the mass matrix of model `double_pendulum` is not positive definite at q = [0.0, 0.0], qd = [0.0, 0.0], t = 0, params {m2 = -1}: coordinate `q1` has no positive inertia left"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let massless = temp_file(
+        "massless_link.toml",
+        b"[[body]]\nname = \"b\"\nparent = \"ground\"\nmass = 2.0\njoint = { motions = [{ translate = \"z\", coordinate = \"z\" }] }\n\n[[body]]\nname = \"c\"\nparent = \"b\"\nmass = 0.0\njoint = { motions = [{ translate = \"x\", coordinate = \"x\" }] }\n",
+    );
+    let o = tram(&["eval", massless.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("coordinate `x` has no positive inertia left"),
+        "{}",
+        stderr(&o)
+    );
+    // The model's own parameters give a positive-definite M.
+    let o = tram(&["eval", "double_pendulum"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 #[test]
 fn eval_rejects_non_finite_outputs_naming_the_output_and_the_state() {
     // bias = m g overflows f64 (9.81e308); M = m does not.

@@ -245,6 +245,7 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Result<Map<String, Value>, C
         ]);
     }
     check_finite(info, state, &checks)?;
+    check_positive_definite(info, state, &m)?;
     let sensor_json: Map<String, Value> = info
         .sensors
         .iter()
@@ -284,6 +285,28 @@ fn evaluate(model: &dyn Dynamics, state: &State) -> Result<Map<String, Value>, C
         out.insert("gamma".into(), json!(c.gamma));
     }
     Ok(out)
+}
+
+/// An input error unless M is positive definite: a zero or negative mass or inertia (a
+/// parameter out of range, a massless body on a joint of its own) or a singular set of
+/// coordinates leaves some coordinate without inertia, and no forward dynamics exists there.
+fn check_positive_definite(
+    info: &model_api::ModelInfo,
+    state: &State,
+    m: &[f64],
+) -> Result<(), CliError> {
+    let nq = info.nq();
+    let mut factor = m.to_vec();
+    let Err(j) = model_api::dense::cholesky(&mut factor, nq) else {
+        return Ok(());
+    };
+    Err(CliError::input(format!(
+        "the mass matrix of model `{}` is not positive definite at {}: coordinate `{}` has no positive inertia left (pivot {j} of its Cholesky factorisation)\n  \
+         help: a mass or inertia of the model is zero or negative (check the parameters), a body without mass sits on a joint of its own, or the coordinates are singular there",
+        info.name,
+        describe_state(info, state),
+        info.coordinates[j]
+    )))
 }
 
 /// An input error for the first non-finite entry of the named outputs (`columns` > 0: a
