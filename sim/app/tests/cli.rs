@@ -368,7 +368,12 @@ fn generate_refuses_to_write_over_the_spec_or_a_foreign_file() {
 #[test]
 fn eval_refuses_a_mass_matrix_that_is_not_positive_definite() {
     let state = temp_file("negative_mass.json", br#"{"params": {"m2": -1}}"#);
-    let o = tram(&["eval", "double_pendulum", "--state", state.to_str().unwrap()]);
+    let o = tram(&[
+        "eval",
+        "double_pendulum",
+        "--state",
+        state.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
     assert!(stdout(&o).is_empty());
     assert!(

@@ -238,11 +238,21 @@ fn a_vertical_stiffness_of_zero_is_an_input_error() {
     for (model, name) in [("bi", "k_sec_vert"), ("bw", "k_prim_vert")] {
         let dir = out_dir("soft");
         let set = format!("{name}=0");
-        let o = tram(&["run", "--model", model, "--out", dir.to_str().unwrap(), "--set", &set]);
+        let o = tram(&[
+            "run",
+            "--model",
+            model,
+            "--out",
+            dir.to_str().unwrap(),
+            "--set",
+            &set,
+        ]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert!(
-            err.contains(&format!("--set {name}: must be positive: a vertical suspension stiffness carries the weight")),
+            err.contains(&format!(
+                "--set {name}: must be positive: a vertical suspension stiffness carries the weight"
+            )),
             "{err}"
         );
         assert!(!dir.exists(), "nothing is written");
@@ -273,4 +283,78 @@ fn json_prints_the_summaries() {
             serde_json::from_str(&read(&dir.join(model).join("summary.json"))).unwrap();
         assert_eq!(s, &file);
     }
+}
+
+/// Two runs into one folder: the second is refused while the first runs, naming it, and the
+/// first's files are whole and its own (they mixed: one run's summary beside the other's
+/// wheels with torn lines). After the first ends the folder is free again.
+#[test]
+fn a_second_run_into_a_busy_folder_is_refused() {
+    let dir = out_dir("busy");
+    let first = std::process::Command::new(env!("CARGO_BIN_EXE_tram"))
+        .args([
+            "run",
+            "--model",
+            "bw",
+            "--quiet",
+            "--speed",
+            "5",
+            "--duration",
+            "2",
+        ])
+        .args(["--out", dir.to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    let pid = first.id();
+    // Wait until the first holds the folder (its lock file names it).
+    let lock = dir.join(".tram.lock");
+    let start = std::time::Instant::now();
+    while !lock.exists() && start.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let o = tram(&[
+        "run",
+        "--model",
+        "bw",
+        "--quiet",
+        "--speed",
+        "7",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let first = first.wait_with_output().unwrap();
+    assert!(first.status.success());
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "is in use by another tram process (pid {pid}: tram run --model bw)"
+        )),
+        "{err}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("bw/summary.json"))).unwrap();
+    assert_eq!(summary["scenario"]["speed"], 5.0);
+    let wheels = read(&dir.join("bw/wheels.csv"));
+    assert_eq!(
+        wheels.lines().count(),
+        1 + 4 * 2001,
+        "whole, the first run's only"
+    );
+    assert!(!lock.exists(), "released at the end");
+    let again = tram(&[
+        "run",
+        "--model",
+        "bw",
+        "--quiet",
+        "--duration",
+        "0.1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
 }

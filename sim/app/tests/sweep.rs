@@ -590,3 +590,50 @@ fn a_bad_sweep_file_is_an_error_at_its_line_and_column() {
     assert!(err.contains(&place), "{err}");
     assert!(!out.exists(), "an input error must not start the sweep");
 }
+
+/// Two sweeps into one folder: the second is refused while the first runs (both ran every
+/// case, and the resume then failed with "case 0 appears twice").
+#[test]
+fn a_second_sweep_into_a_busy_folder_is_refused() {
+    let dir = out_dir("busy");
+    let args = [
+        "sweep",
+        "--model",
+        "bw",
+        "--grid",
+        "speed=4,5,6,7,8,9",
+        "--duration",
+        "3",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--out",
+        s(&dir),
+    ];
+    let first = Command::new(env!("CARGO_BIN_EXE_tram"))
+        .args(args)
+        .spawn()
+        .unwrap();
+    let pid = first.id();
+    let lock = dir.join(".tram.lock");
+    let start = Instant::now();
+    while !lock.exists() && start.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let o = tram(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let first = first.wait_with_output().unwrap();
+    assert!(first.status.success());
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!(
+            "is in use by another tram process (pid {pid}: tram sweep)"
+        )),
+        "{err}"
+    );
+    let (_, rows) = read_summary(&dir);
+    assert_eq!(rows.len(), 6, "each case once");
+    // Free again: a resume finds every case done.
+    let o = tram(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -6,7 +6,7 @@
 use super::CliError;
 use super::ScenarioFlags;
 use super::report::comparison_table;
-use crate::output::{ResultFiles, summary_json};
+use crate::output::{FolderLock, ResultFiles, summary_json};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use sim::run::RunStatus;
 use sim::scenario::Scenario;
@@ -34,6 +34,9 @@ pub struct RunArgs {
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let request = args.scenario.request(args.model.clone());
     let scenario = Scenario::resolve(&request).map_err(|p| CliError::input(p.to_string()))?;
+    let models: Vec<&str> = scenario.models.iter().map(|l| l.model).collect();
+    let _lock = FolderLock::take(&args.out, &format!("tram run --model {}", models.join(",")))
+        .map_err(CliError::input)?;
     let mut failures = Vec::new();
     let mut summaries = Vec::new();
     for layout in &scenario.models {

@@ -8,27 +8,20 @@
 pub mod field;
 mod files;
 mod format;
+mod lock;
 mod summary;
 
 pub use field::{EVALUATION_LENGTH, nadal_limit, prudhomme_limit};
 pub use files::{BODIES_HEADER, ResultFiles, wheels_header};
 pub use format::general;
+pub use lock::{FolderLock, LOCK_FILE, temporary_path};
 pub use summary::{
     PeakAndSteady, QUANTITIES, STEADY_WINDOW, SummaryBuilder, SummarySetup, field_json, side_name,
     summary_json,
 };
 
 use std::io;
-use std::path::{Path, PathBuf};
-
-/// The temporary name a file is written under before its rename.
-pub fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp"))
-}
+use std::path::Path;
 
 /// Writes `bytes` to `path` under a temporary name, then renames it.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {

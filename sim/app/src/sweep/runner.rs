@@ -12,7 +12,7 @@
 use super::cases::{Case, Shard, SweepPlan};
 use super::row::{CaseOutcome, row};
 use super::store::SummaryFile;
-use crate::output::{ResultFiles, SummaryBuilder, SummarySetup, summary_json};
+use crate::output::{FolderLock, ResultFiles, SummaryBuilder, SummarySetup, summary_json};
 use rayon::prelude::*;
 use sim::run::{RunStatus, Sink};
 use sim::vehicle::{Sample, Vehicle};
@@ -166,6 +166,7 @@ pub fn run_sweep(
         .thread_name(|i| format!("sweep-{i}"))
         .build()
         .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+    let _lock = FolderLock::take(&options.out, "tram sweep")?;
     let file = SummaryFile::open(&options.out, &plan.definition, options.shard)?;
     // A shard's folder holds only its own rows, so all the rows found count.
     let done = file.finished();

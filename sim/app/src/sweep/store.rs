@@ -4,7 +4,7 @@
 
 use super::cases::{Shard, SweepDefinition};
 use super::row::{header, row_id, split};
-use crate::output::write_atomically;
+use crate::output::{FolderLock, write_atomically};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
@@ -264,7 +264,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
     if !problems.is_empty() {
         return Err(problems.join("\n"));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let _lock = FolderLock::take(out, "tram sweep merge")?;
+    refuse_merge_into(dirs, out)?;
     let sweep_path = out.join(SWEEP_FILE);
     let mut text =
         serde_json::to_string_pretty(&sweep_json(&definition, None)).map_err(|e| e.to_string())?;
