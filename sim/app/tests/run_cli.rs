@@ -229,6 +229,18 @@ fn failed_run_says_when_and_why_and_keeps_its_results() {
         "{s}"
     );
     assert!(read(&dir.join("ba/wheels.csv")).starts_with("t,wheel,"));
+    // Nothing was computed: no peaks of 0, no "not exceeded" (they were 0.0 and false).
+    let fr = &s["wheels"]["fr"];
+    assert!(fr["n_flange"]["peak"].is_null(), "{fr}");
+    assert!(fr["flange_contact"].is_null(), "{fr}");
+    assert!(fr["y_over_q"]["exceeds_nadal"].is_null(), "{fr}");
+    assert!(s["axles"]["front"]["exceeds_prudhomme"].is_null(), "{s}");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("limit 1.79: not evaluated (the run covered no 2 m of track)"),
+        "{table}"
+    );
+    assert!(!table.contains("not exceeded"), "{table}");
 }
 
 /// A parameter the static equilibrium divides by is refused before anything runs, by name and

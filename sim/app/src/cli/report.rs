@@ -170,7 +170,7 @@ fn track_table(out: &mut String, summaries: &[Value]) {
     }
 }
 
-/// `limit 1.79: not exceeded`, or the wheels and windows that exceed it.
+/// `limit 1.79: not exceeded`, the wheels and windows that exceed it, or `not evaluated`.
 fn nadal_words(s: &Value) -> String {
     let limit = fixed(&s["nadal"]["limit"], 2, 1.0);
     let mut exceeded = Vec::new();
@@ -192,10 +192,10 @@ fn nadal_words(s: &Value) -> String {
             .iter()
             .filter_map(|w| s["wheels"][w]["y_over_q"]["max_2m"].as_f64())
             .reduce(f64::max);
-        format!(
-            "limit {limit}: not exceeded (largest 2 m mean {})",
-            max.map_or("-".into(), |m| format!("{m:.2}"))
-        )
+        match max {
+            Some(m) => format!("limit {limit}: not exceeded (largest 2 m mean {m:.2})"),
+            None => format!("limit {limit}: not evaluated (the run covered no 2 m of track)"),
+        }
     } else {
         format!("limit {limit}: EXCEEDED {}", exceeded.join(", "))
     }

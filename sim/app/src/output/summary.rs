@@ -41,10 +41,13 @@ pub struct PeakAndSteady {
     /// Sum and count of the values in the steady window.
     sum: f64,
     count: usize,
+    /// Values seen (none: the run ended before its first sample, and nothing was computed).
+    samples: usize,
 }
 
 impl PeakAndSteady {
     fn add(&mut self, t: f64, value: f64, steady: bool) {
+        self.samples += 1;
         if value.abs() > self.peak.abs() {
             self.peak = value;
             self.peak_t = t;
@@ -63,8 +66,9 @@ impl PeakAndSteady {
 
     fn json(&self) -> Map<String, Value> {
         let mut m = Map::new();
-        m.insert("peak".into(), json!(self.peak));
-        m.insert("peak_t".into(), json!(self.peak_t));
+        let seen = self.samples > 0;
+        m.insert("peak".into(), json!(seen.then_some(self.peak)));
+        m.insert("peak_t".into(), json!(seen.then_some(self.peak_t)));
         m.insert("steady".into(), json!(self.steady()));
         m
     }
@@ -274,14 +278,12 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
         entry.insert("rolling_radius".into(), json!(radius));
         entry.insert("enters_transition_t".into(), enters(|m| m.0));
         entry.insert("enters_curve_t".into(), enters(|m| m.1));
-        entry.insert(
-            "flange_contact".into(),
-            json!(quantity("n_flange").peak > 0.0),
-        );
-        entry.insert(
-            "groove_contact".into(),
-            json!(quantity("n_groove").peak > 0.0),
-        );
+        let touched = |name: &str| {
+            let q = quantity(name);
+            json!((q.samples > 0).then_some(q.peak > 0.0))
+        };
+        entry.insert("flange_contact".into(), touched("n_flange"));
+        entry.insert("groove_contact".into(), touched("n_groove"));
         wheels.insert(name.to_string(), Value::Object(entry));
     }
     let rail = |l: &PeakAndSteady| json!({ "lateral": l.json() });
@@ -296,7 +298,7 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
             "track_shifting": force,
             "static_load": load,
             "prudhomme_limit": load.map(prudhomme_limit),
-            "exceeds_prudhomme": l.mean_2m.exceeded(),
+            "exceeds_prudhomme": evaluated_exceedance(&l.mean_2m),
             "exceedances": windows(&l.mean_2m.exceedances),
         })
     };
@@ -321,9 +323,15 @@ fn y_over_q_json(max: Option<(f64, f64)>, mean: &SlidingMean) -> Value {
         "max_t": max.map(|m| m.1),
         "max_2m": mean.extreme().map(|e| e.0),
         "max_2m_t": mean.extreme().map(|e| e.1),
-        "exceeds_nadal": mean.exceeded(),
+        "exceeds_nadal": evaluated_exceedance(mean),
         "exceedances": windows(&mean.exceedances),
     })
+}
+
+/// Whether a limit was exceeded, `null` when no 2 m of running was evaluated (the run ended
+/// before the first full window): not evaluated is not "not exceeded".
+fn evaluated_exceedance(mean: &SlidingMean) -> Value {
+    json!(mean.extreme().map(|_| mean.exceeded()))
 }
 
 fn windows(w: &[Window]) -> Value {
