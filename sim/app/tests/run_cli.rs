@@ -138,10 +138,13 @@ fn run_writes_complete_deterministic_results() {
         );
         // Still on the straight: the static loads (BA's big front wheels carry more), which Q
         // is; no lateral force, no wear.
-        let n = s["wheels"]["fl"]["n_tread"]["steady"].as_f64().unwrap();
+        let n = s["wheels"]["fl"]["n_tread"]["peak"].as_f64().unwrap();
         let expected = if model == "ba" { 42.45e3 } else { 43.19e3 };
         assert!((n - expected).abs() < 50.0, "{model}: {n}");
-        let q = s["wheels"]["fl"]["q_vertical"]["steady"].as_f64().unwrap();
+        let q = s["wheels"]["fl"]["q_vertical"]["peak"].as_f64().unwrap();
+        // 0.3 s is shorter than the steady window (2 s): no steady values.
+        assert!(s["wheels"]["fl"]["n_tread"]["steady"].is_null(), "{model}");
+        assert!(s["rails"]["left"]["lateral"]["steady"].is_null(), "{model}");
         assert!((q - n).abs() < 1e-6 * n, "{model}: {q}");
         assert!(s["wheels"]["fl"]["y_over_q"]["max"].as_f64().unwrap().abs() < 1e-6);
         assert!(s["wheels"]["fl"]["t_gamma"]["peak"].as_f64().unwrap().abs() < 1e-3);

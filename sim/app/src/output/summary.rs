@@ -29,7 +29,9 @@ fn readings(w: &WheelSample) -> [f64; QUANTITIES.len()] {
     SUMMARY_FIELDS.map(|i| all[i])
 }
 
-/// The steady value is the mean over this last part of the run (s).
+/// The steady value is the mean over this last part of the run as scheduled (s): given only
+/// when the run covered the whole window, that is ran at least this long and to its end (a
+/// shorter run, or one that ended early, has no steady part: its values would be a transient's).
 pub const STEADY_WINDOW: f64 = 2.0;
 
 /// Peak and steady value of one quantity.
@@ -64,12 +66,16 @@ impl PeakAndSteady {
         (self.count > 0).then(|| self.sum / self.count as f64)
     }
 
-    fn json(&self) -> Map<String, Value> {
+    /// `steady_covered`: the run covered its steady window ([`SummaryBuilder::steady_covered`]).
+    fn json(&self, steady_covered: bool) -> Map<String, Value> {
         let mut m = Map::new();
         let seen = self.samples > 0;
         m.insert("peak".into(), json!(seen.then_some(self.peak)));
         m.insert("peak_t".into(), json!(seen.then_some(self.peak_t)));
-        m.insert("steady".into(), json!(self.steady()));
+        m.insert(
+            "steady".into(),
+            json!(self.steady().filter(|_| steady_covered)),
+        );
         m
     }
 }
@@ -159,6 +165,8 @@ pub struct SummaryBuilder {
     pub axles: [TrackLoad; 2],
     /// The first sample's wheels (the start positions and static loads).
     pub first: Option<Vec<WheelSample>>,
+    /// The last sample's time (NaN before the first).
+    last_t: f64,
 }
 
 impl SummaryBuilder {
@@ -177,8 +185,16 @@ impl SummaryBuilder {
             rails: [PeakAndSteady::default(); 2],
             axles: [load(None), load(None)],
             first: None,
+            last_t: f64::NAN,
             setup,
         }
+    }
+
+    /// Whether the run covered its whole steady window: it is at least [`STEADY_WINDOW`] long
+    /// and its samples reached its scheduled end.
+    pub fn steady_covered(&self) -> bool {
+        let d = self.setup.duration;
+        d >= STEADY_WINDOW - 1e-9 && self.last_t >= d - 1e-9
     }
 
     pub fn add(&mut self, sample: &Sample) {
@@ -189,6 +205,7 @@ impl SummaryBuilder {
         // the window's first sample is counted however the step divides it.
         let steady = sample.t >= self.steady_from - 1e-9;
         let t = sample.t;
+        self.last_t = t;
         let wheels = sample.wheels.iter().zip(&mut self.wheels);
         let y_over_q = self.y_over_q_max.iter_mut().zip(&mut self.y_over_q_2m);
         for ((w, accumulators), (max, mean_2m)) in wheels.zip(y_over_q) {
@@ -248,11 +265,12 @@ impl SummaryBuilder {
 pub fn field_json(b: &SummaryBuilder) -> Value {
     let setup = &b.setup;
     let nadal = setup.nadal_limit();
+    let covered = b.steady_covered();
     let mut wheels = Map::new();
     for (i, &(name, _, radius)) in setup.wheels.iter().enumerate() {
         let mut entry = Map::new();
         for (quantity, a) in QUANTITIES.iter().zip(&b.wheels[i]) {
-            entry.insert(quantity.to_string(), Value::Object(a.json()));
+            entry.insert(quantity.to_string(), Value::Object(a.json(covered)));
         }
         let quantity =
             |name: &str| &b.wheels[i][QUANTITIES.iter().position(|&q| q == name).unwrap_or(0)];
@@ -265,7 +283,7 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
             quantity("t_gamma").steady(),
             quantity("t_gamma_flange").steady(),
         ) {
-            (Some(total), Some(flange)) if total > 0.0 => json!(flange / total),
+            (Some(total), Some(flange)) if covered && total > 0.0 => json!(flange / total),
             _ => Value::Null,
         };
         add_to(&mut entry, "t_gamma", json!({ "flange_share": share }));
@@ -286,11 +304,11 @@ pub fn field_json(b: &SummaryBuilder) -> Value {
         entry.insert("groove_contact".into(), touched("n_groove"));
         wheels.insert(name.to_string(), Value::Object(entry));
     }
-    let rail = |l: &PeakAndSteady| json!({ "lateral": l.json() });
+    let rail = |l: &PeakAndSteady| json!({ "lateral": l.json(covered) });
     let static_loads = b.first.as_ref().map(|w| b.static_axle_loads(w));
     let axle = |a: usize| {
         let l = &b.axles[a];
-        let mut force = l.force.json();
+        let mut force = l.force.json(covered);
         force.insert("peak_2m".into(), json!(l.mean_2m.extreme().map(|e| e.0)));
         force.insert("peak_2m_t".into(), json!(l.mean_2m.extreme().map(|e| e.1)));
         let load = static_loads.map(|s| s[a]);
@@ -484,6 +502,33 @@ mod tests {
         assert_eq!(fy.steady(), Some(6.0)); // mean of t = 2, 3, 4
         let later = SummaryBuilder::new(setup(10.0, vec![("fl", Side::Left, 0.32)]));
         assert_eq!(later.wheels[0][1].steady(), None);
+    }
+
+    /// One rule for the steady values: given when the run covered its whole window (at least
+    /// 2 s long, to its scheduled end), `null` when it was shorter or ended early.
+    #[test]
+    fn steady_values_need_the_whole_window() {
+        let steady_fy = |duration: f64, end: f64| {
+            let mut b = SummaryBuilder::new(setup(duration, vec![("fl", Side::Left, 0.32)]));
+            for k in 0..=(end * 10.0).round() as usize {
+                let wheel = WheelSample {
+                    fy_tread: 5.0,
+                    ..Default::default()
+                };
+                b.add(&Sample {
+                    t: k as f64 * 0.1,
+                    wheels: vec![wheel],
+                    bodies: vec![],
+                });
+            }
+            field_json(&b)["wheels"]["fl"]["fy_tread"]["steady"].as_f64()
+        };
+        assert_eq!(steady_fy(8.0, 8.0), Some(5.0));
+        assert_eq!(steady_fy(2.0, 2.0), Some(5.0), "exactly the window");
+        assert_eq!(steady_fy(8.0, 7.0), None, "ended early, inside the window");
+        assert_eq!(steady_fy(8.0, 0.4), None, "ended before the window");
+        assert_eq!(steady_fy(1.0, 1.0), None, "shorter than the window");
+        assert_eq!(steady_fy(2.0, 0.4), None, "a short run that ended early");
     }
 
     /// Four wheels of a left curve with Y (kN) fl 8, fr 30, rl 12, rr -2: left rail 20, right 28;
