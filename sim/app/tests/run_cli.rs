@@ -373,3 +373,39 @@ fn a_second_run_into_a_busy_folder_is_refused() {
         String::from_utf8_lossy(&again.stderr)
     );
 }
+
+/// A run that would write more than --max-output (1 GB by default) is refused before it starts,
+/// with its expected size (`--duration 1e7` wrote 3.5 GB in 20 s); raising the bound lets it run.
+#[test]
+fn an_oversized_output_is_refused_before_the_run() {
+    let dir = out_dir("huge");
+    for args in [vec!["--duration", "1e7"], vec!["--output-step", "1e-9"]] {
+        let mut all = vec!["run", "--model", "bw", "--out", dir.to_str().unwrap()];
+        all.extend(&args);
+        let o = tram(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("TB, more than --max-output (1.0 GB)"),
+            "{args:?}: {err}"
+        );
+        assert!(!dir.exists(), "{args:?}: nothing written");
+    }
+    // 0.3 s of BW: 301 output times of 4 wheel rows (200 bytes at most) and 4 body rows (100).
+    let small = [
+        "run",
+        "--model",
+        "bw",
+        "--duration",
+        "0.3",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    let o = tram(&[&small[..], &["--max-output", "300K"]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("the run would write about 361 kB"), "{err}");
+    let o = tram(&[&small[..], &["--max-output", "400K"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

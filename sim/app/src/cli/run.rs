@@ -10,6 +10,7 @@ use crate::output::{FolderLock, ResultFiles, summary_json};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use sim::run::RunStatus;
 use sim::scenario::Scenario;
+use sim::vehicle::Vehicle;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -29,29 +30,90 @@ pub struct RunArgs {
     /// Print the summaries (a JSON array, one per bogie) instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// The most the run may write, in bytes (`2e9`, `500M`, `4G`); a run expected to write more
+    /// is refused before it starts.
+    #[arg(long, value_name = "BYTES", value_parser = parse_size, default_value = "1G")]
+    pub max_output: u64,
+}
+
+/// Bytes a wheels.csv row and a bodies.csv row take at most (the study's are about 157 and 78:
+/// 16 numbers of up to 17 significant digits, and 6).
+const WHEEL_ROW_BYTES: u64 = 200;
+const BODY_ROW_BYTES: u64 = 100;
+/// Above this the expected size is said before the run starts.
+const LARGE_OUTPUT: u64 = 100_000_000;
+
+/// `2e9`, `500M`, `4G` (powers of 1000), `1.5GB`.
+fn parse_size(text: &str) -> Result<u64, String> {
+    let t = text.trim().trim_end_matches(['B', 'b']);
+    let (number, scale) = match t.char_indices().last() {
+        Some((i, 'K' | 'k')) => (&t[..i], 1e3),
+        Some((i, 'M' | 'm')) => (&t[..i], 1e6),
+        Some((i, 'G' | 'g')) => (&t[..i], 1e9),
+        Some((i, 'T' | 't')) => (&t[..i], 1e12),
+        _ => (t, 1.0),
+    };
+    match number.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok((v * scale) as u64),
+        _ => Err(format!(
+            "`{text}` is not a size in bytes (such as 2e9, 500M or 4G)"
+        )),
+    }
+}
+
+/// The bytes the run's CSV files will take at most: every output time, a row per wheel and
+/// per reported body of every bogie.
+fn expected_output(scenario: &Scenario, vehicles: &[Vehicle]) -> u64 {
+    let times = (scenario.duration / scenario.output_step).min(1e18) as u64 + 1;
+    let per_time: u64 = vehicles
+        .iter()
+        .map(|v| v.wheels.len() as u64 * WHEEL_ROW_BYTES + v.bodies.len() as u64 * BODY_ROW_BYTES)
+        .sum();
+    times.saturating_mul(per_time)
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let request = args.scenario.request(args.model.clone());
     let scenario = Scenario::resolve(&request).map_err(|p| CliError::input(p.to_string()))?;
+    let vehicles = scenario
+        .models
+        .iter()
+        .map(|layout| {
+            scenario
+                .vehicle(layout)
+                .map_err(|e| CliError::input(format!("{}: {e}", layout.model)))
+        })
+        .collect::<Result<Vec<Vehicle>, CliError>>()?;
+    let size = expected_output(&scenario, &vehicles);
+    if size > args.max_output {
+        return Err(CliError::input(format!(
+            "the run would write about {}, more than --max-output ({}): shorten --duration, lengthen --output-step, or raise --max-output",
+            bytes(size),
+            bytes(args.max_output)
+        )));
+    }
+    if size > LARGE_OUTPUT && !args.quiet {
+        eprintln!(
+            "the run will write about {} into {}",
+            bytes(size),
+            args.out.display()
+        );
+    }
     let models: Vec<&str> = scenario.models.iter().map(|l| l.model).collect();
     let _lock = FolderLock::take(&args.out, &format!("tram run --model {}", models.join(",")))
         .map_err(CliError::input)?;
     let mut failures = Vec::new();
     let mut summaries = Vec::new();
-    for layout in &scenario.models {
-        let vehicle = scenario
-            .vehicle(layout)
-            .map_err(|e| CliError::input(format!("{}: {e}", layout.model)))?;
+    for (layout, vehicle) in scenario.models.iter().zip(&vehicles) {
         let dir = args.out.join(layout.model);
-        let mut files = ResultFiles::create(&dir, &scenario, &vehicle)
+        let mut files = ResultFiles::create(&dir, &scenario, vehicle)
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", dir.display())))?;
         let bar = progress_bar(layout.model, scenario.duration, args.quiet);
-        let report = sim::run::run(&scenario, &vehicle, &mut files, &mut |t| {
+        let report = sim::run::run(&scenario, vehicle, &mut files, &mut |t| {
             bar.set_position((t * 1e3).round() as u64)
         });
         bar.finish();
-        let summary = summary_json(&scenario, &vehicle, &report, &files.summary);
+        let summary = summary_json(&scenario, vehicle, &report, &files.summary);
         files
             .finish(&summary)
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", dir.display())))?;
@@ -150,4 +212,33 @@ fn progress_bar(model: &str, duration: f64, quiet: bool) -> ProgressBar {
     bar.set_style(style);
     bar.set_prefix(model.to_string());
     bar
+}
+
+/// `17.6 MB`, `3.5 GB`.
+fn bytes(n: u64) -> String {
+    let n = n as f64;
+    match n {
+        n if n >= 1e12 => format!("{:.1} TB", n / 1e12),
+        n if n >= 1e9 => format!("{:.1} GB", n / 1e9),
+        n if n >= 1e6 => format!("{:.1} MB", n / 1e6),
+        n => format!("{:.0} kB", n / 1e3),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_read_with_their_units() {
+        assert_eq!(parse_size("2e9"), Ok(2_000_000_000));
+        assert_eq!(parse_size("500M"), Ok(500_000_000));
+        assert_eq!(parse_size("1.5GB"), Ok(1_500_000_000));
+        assert_eq!(parse_size("4g"), Ok(4_000_000_000));
+        assert_eq!(parse_size("12"), Ok(12));
+        assert!(parse_size("lots").is_err());
+        assert!(parse_size("-1G").is_err());
+        assert_eq!(bytes(17_600_000), "17.6 MB");
+        assert_eq!(bytes(3_500_000_000), "3.5 GB");
+    }
 }
