@@ -197,8 +197,55 @@ fn plot_refuses_what_is_not_a_result_folder() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("wheels.csv:3: column 3 is not a number"),
+        err.contains("wheels.csv:3: column 3 is not a finite number"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&empty);
+}
+
+/// Histories that do not fit their summary are refused, naming what does not fit: a file with
+/// only its header, one cut to a third of its rows, NaN and 1e999 cells (all were plotted, or
+/// drew nothing, with exit 0).
+#[test]
+fn plot_refuses_histories_that_do_not_fit_their_summary() {
+    let dir = out_dir("unfit");
+    let o = tram(&[
+        "run",
+        "--model",
+        "bw",
+        "--duration",
+        "0.3",
+        "--output-step",
+        "0.01",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let wheels = dir.join("bw/wheels.csv");
+    let whole = std::fs::read_to_string(&wheels).unwrap();
+    let lines: Vec<&str> = whole.lines().collect();
+    let header = lines[0];
+    let third = lines[..1 + (lines.len() - 1) / 3].join("\n") + "\n";
+    let nan = whole.replacen(",0,", ",NaN,", 1);
+    let huge = whole.replacen(",0,", ",1e999,", 1);
+    for (text, needle) in [
+        (
+            format!("{header}\n"),
+            "it has no rows, its summary says the run delivered 31 samples",
+        ),
+        (third, "rows, its summary says the run delivered 31 samples"),
+        (nan, "is not a finite number"),
+        (huge, "is not a finite number"),
+    ] {
+        std::fs::write(&wheels, &text).unwrap();
+        let o = tram(&["plot", dir.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_ne!(o.status.code(), Some(0), "{needle}: {err}");
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+    std::fs::write(&wheels, &whole).unwrap();
+    let o = tram(&["plot", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
 }

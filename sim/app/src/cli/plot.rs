@@ -41,6 +41,12 @@ pub fn run(args: &PlotArgs) -> Result<(), CliError> {
     }
     let written =
         crate::plots::draw(&args.dir, &models).map_err(|e| CliError::failure(e.to_string()))?;
+    if written.is_empty() {
+        return Err(CliError::input(format!(
+            "nothing to plot in {}: no bogie's histories have two samples (a run that failed at its start)",
+            args.dir.display()
+        )));
+    }
     for path in &written {
         println!("{}", path.display());
     }

@@ -48,7 +48,9 @@ impl ResultFolder {
             .map(str::to_string)
             .or_else(|| dir.file_name().map(|n| n.to_string_lossy().into_owned()))
             .unwrap_or_default();
-        let wheels = read_wheels(&dir.join("wheels.csv"))?;
+        let wheels_path = dir.join("wheels.csv");
+        let wheels = read_wheels(&wheels_path)?;
+        fits_its_summary(&wheels_path, &wheels, &summary)?;
         Ok(ResultFolder {
             model,
             dir: dir.to_path_buf(),
@@ -136,13 +138,66 @@ fn number_at(fields: &[&str], i: usize, path: &Path, line: usize) -> Result<f64,
     fields
         .get(i)
         .and_then(|f| f.parse::<f64>().ok())
+        .filter(|v| v.is_finite())
         .ok_or_else(|| {
             PlotError(format!(
-                "{}:{line}: column {} is not a number",
+                "{}:{line}: column {} is not a finite number",
                 path.display(),
                 i + 1
             ))
         })
+}
+
+/// The histories are the ones the summary describes: its wheels, each with as many rows as the
+/// run delivered samples, the last at the time the run reached. A file cut short, from another
+/// run, or edited is refused rather than plotted against the wrong summary.
+fn fits_its_summary(
+    path: &Path,
+    wheels: &[WheelHistory],
+    summary: &Value,
+) -> Result<(), PlotError> {
+    let unfit = |what: String| PlotError(format!("{}: {what}; not plotted", path.display()));
+    let samples = summary["samples"]
+        .as_u64()
+        .ok_or_else(|| unfit("its summary.json has no `samples`".into()))?
+        as usize;
+    let mut named: Vec<&str> = summary["wheels"]
+        .as_object()
+        .map(|w| w.keys().map(String::as_str).collect())
+        .unwrap_or_default();
+    let mut found: Vec<&str> = wheels.iter().map(|w| w.name.as_str()).collect();
+    named.sort_unstable();
+    found.sort_unstable();
+    if samples > 0 && wheels.is_empty() {
+        return Err(unfit(format!(
+            "it has no rows, its summary says the run delivered {samples} samples"
+        )));
+    }
+    if samples > 0 && named != found {
+        return Err(unfit(format!(
+            "it holds the wheels {found:?}, its summary {named:?}"
+        )));
+    }
+    for w in wheels {
+        if w.t.len() != samples {
+            return Err(unfit(format!(
+                "wheel {} has {} rows, its summary says the run delivered {samples} samples",
+                w.name,
+                w.t.len()
+            )));
+        }
+    }
+    let reached = summary["sim_s"].as_f64().unwrap_or(f64::NAN);
+    let last = wheels
+        .iter()
+        .filter_map(|w| w.t.last().copied())
+        .fold(f64::NAN, f64::max);
+    if samples > 0 && !((last - reached).abs() <= 1e-9 * reached.abs().max(1.0)) {
+        return Err(unfit(format!(
+            "it ends at t = {last} s, its summary says the run reached {reached} s"
+        )));
+    }
+    Ok(())
 }
 
 /// wheels.csv as one history per wheel.
@@ -220,7 +275,10 @@ mod tests {
         assert!(wheels[0].column("t_gamma").is_none());
         std::fs::write(&path, "t,wheel,fx_tread\n0,fl,abc\n").unwrap();
         let e = read_wheels(&path).unwrap_err().0;
-        assert!(e.contains("wheels.csv:2: column 3 is not a number"), "{e}");
+        assert!(
+            e.contains("wheels.csv:2: column 3 is not a finite number"),
+            "{e}"
+        );
         std::fs::write(&path, "t,wheel,fx_tread\n0,fl\n").unwrap();
         let e = read_wheels(&path).unwrap_err().0;
         assert!(
