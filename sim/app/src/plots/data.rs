@@ -192,7 +192,8 @@ fn fits_its_summary(
         .iter()
         .filter_map(|w| w.t.last().copied())
         .fold(f64::NAN, f64::max);
-    if samples > 0 && !((last - reached).abs() <= 1e-9 * reached.abs().max(1.0)) {
+    let agrees = (last - reached).abs() <= 1e-9 * reached.abs().max(1.0);
+    if samples > 0 && !agrees {
         return Err(unfit(format!(
             "it ends at t = {last} s, its summary says the run reached {reached} s"
         )));
