@@ -178,13 +178,13 @@ impl Scenario {
         s.models = resolve_models(&request.models, &mut p);
         if let Some(d) = request.duration {
             p.check(d.is_finite() && d > 0.0, "duration", || {
-                format!("must be positive, got {d} s")
+                format!("must be a finite positive number, got {d} s")
             });
             s.duration = d;
         }
         if let Some(v) = request.speed {
             p.check(v.is_finite() && v > 0.0, "speed", || {
-                format!("must be positive, got {v} m/s")
+                format!("must be a finite positive number, got {v} m/s")
             });
             s.speed = v;
         }
@@ -243,7 +243,14 @@ impl Scenario {
             });
             s.integrator.atol = a;
         }
-        for (name, value) in &request.set {
+        for (k, (name, value)) in request.set.iter().enumerate() {
+            if let Some((_, first)) = request.set[..k].iter().find(|(n, _)| n == name) {
+                p.0.push(Problem {
+                    subject: Subject::Parameter(name.clone()),
+                    message: format!("given twice ({first} and {value})"),
+                });
+                continue;
+            }
             s.set(name, *value, &mut p);
         }
         if p.0.is_empty() { Ok(s) } else { Err(p) }
@@ -500,11 +507,22 @@ mod tests {
             keys[..3],
             [
                 "model xyz: not a bogie model; the bogies are bw, bi, ba, or all".to_string(),
-                "speed must be positive, got -3 m/s".to_string(),
+                "speed must be a finite positive number, got -3 m/s".to_string(),
                 "radius must be at least 10 m (or inf for straight track), got 0 m".to_string(),
             ]
         );
         assert_eq!(keys[4], "coach_mass: must be positive, got -5");
+        let twice = Scenario::resolve(&ScenarioRequest {
+            set: vec![("k_sec_lat".into(), 1e6), ("k_sec_lat".into(), 2e6)],
+            speed: Some(f64::INFINITY),
+            ..Default::default()
+        })
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            twice,
+            "--speed must be a finite positive number, got inf m/s\n--set k_sec_lat: given twice (1000000 and 2000000)"
+        );
         let soft = Scenario::resolve(&ScenarioRequest {
             set: vec![("k_sec_vert".into(), 0.0), ("k_prim_lat".into(), 0.0)],
             ..Default::default()

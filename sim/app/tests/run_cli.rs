@@ -14,7 +14,18 @@ fn read(path: &Path) -> String {
 #[test]
 fn impossible_parameters_are_input_errors() {
     for (args, needle) in [
-        (vec!["--speed", "-3"], "--speed must be positive"),
+        (
+            vec!["--speed", "-3"],
+            "--speed must be a finite positive number",
+        ),
+        (
+            vec!["--speed", "inf"],
+            "--speed must be a finite positive number, got inf",
+        ),
+        (
+            vec!["--set", "k_sec_lat=1e6", "--set", "k_sec_lat=2e6"],
+            "--set k_sec_lat: given twice (1000000 and 2000000)",
+        ),
         (vec!["--radius", "0"], "--radius must be at least"),
         (vec!["--set", "unknown=1"], "--set unknown"),
         (vec!["--set", "coach_mass=abc"], "is not a number"),

@@ -482,7 +482,7 @@ fn bad_grids_are_errors_before_any_run() {
         (vec!["--grid", "nonsense=1,2"], "--set nonsense"),
         (
             vec!["--grid", "speed=7,-2"],
-            "--speed must be positive, got -2",
+            "--speed must be a finite positive number, got -2",
         ),
         (vec!["--grid", "radius=50,5"], "--radius must be at least"),
         (

@@ -257,7 +257,7 @@ impl Vehicle {
     ) -> Result<Vehicle, VehicleError> {
         if !(settings.speed.is_finite() && settings.speed > 0.0) {
             return Err(setup(format!(
-                "the speed must be positive, got {} m/s",
+                "the speed must be a finite positive number, got {} m/s",
                 settings.speed
             )));
         }

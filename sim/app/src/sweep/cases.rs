@@ -354,7 +354,7 @@ pub enum Trouble {
 }
 
 impl Trouble {
-    /// In the command line's words (`--speed must be positive, got -1 m/s`).
+    /// In the command line's words (`--speed must be a finite positive number, got -1 m/s`).
     pub fn as_flag(&self) -> String {
         match self {
             Trouble::Definition(m) => m.clone(),
@@ -364,7 +364,7 @@ impl Trouble {
             }
         }
     }
-    /// In a sweep file's words, by its keys (`speed must be positive, got -1 m/s`).
+    /// In a sweep file's words, by its keys (`speed must be a finite positive number, got -1 m/s`).
     pub fn as_key(&self) -> String {
         match self {
             Trouble::Definition(m) => m.clone(),
@@ -498,7 +498,7 @@ mod tests {
         .unwrap_err()
         .to_string();
         for needle in [
-            "--speed must be positive, got -1",
+            "--speed must be a finite positive number, got -1",
             "nonsense",
             "--curve must be left or right, got `up`",
             "`abc` is not a number",

@@ -707,7 +707,7 @@ tread_friction = [0.2, 0.45]
     fn errors_point_at_line_and_column() {
         let e = error("models = [\"bw\"]\n[grid]\nspeed = [6, -7]\n");
         assert!(
-            e.contains("test.toml:3:13: error: speed must be positive, got -7"),
+            e.contains("test.toml:3:13: error: speed must be a finite positive number, got -7"),
             "{e}"
         );
         let e = error("[fixed]\nk_sec_latt = 1\n");
@@ -765,7 +765,7 @@ tread_friction = [0.2, 0.45]
             "[sample]\nmethod = \"lhs\"\ncount = 3\nseed = 1\n[sample.parameters]\nspeed = [-1, 9]\n",
         );
         assert!(
-            e.contains("test.toml:6:10: error: speed must be positive, got -1"),
+            e.contains("test.toml:6:10: error: speed must be a finite positive number, got -1"),
             "{e}"
         );
     }
