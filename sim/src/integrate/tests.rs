@@ -153,12 +153,16 @@ fn dopri5_fixed_step_global_order_is_five() {
         assert_eq!(stats.accepted, (2.0 / h).round() as usize, "fixed steps");
         ((y[0] - 2f64.cos()).powi(2) + (y[1] + 2f64.sin()).powi(2)).sqrt()
     };
-    let (e1, e2, e3) = (error_at(0.2), error_at(0.1), error_at(0.05));
-    for (coarse, fine) in [(e1, e2), (e2, e3)] {
-        let order = (coarse / fine).log2();
+    assert_observed_order([error_at(0.2), error_at(0.1), error_at(0.05)], 5.0, 0.15);
+}
+
+/// The order `log2(e_h / e_h/2)` of errors at steps h, h/2 and h/4 is `order` within `tol`.
+fn assert_observed_order(errors: [f64; 3], order: f64, tol: f64) {
+    for (coarse, fine) in [(errors[0], errors[1]), (errors[1], errors[2])] {
+        let observed = (coarse / fine).log2();
         assert!(
-            (order - 5.0).abs() < 0.15,
-            "observed order {order} (errors {coarse:e}, {fine:e})"
+            (observed - order).abs() < tol,
+            "observed order {observed} (errors {coarse:e}, {fine:e})"
         );
     }
 }
@@ -394,18 +398,12 @@ fn dopri5_dense_output_is_of_order_four() {
         ws.interpolate(t, &mut y);
         ((y[0] - t.cos()).powi(2) + (y[1] + t.sin()).powi(2)).sqrt()
     };
-    let (e1, e2, e3) = (
+    let errors = [
         mid_step_error(0.4),
         mid_step_error(0.2),
         mid_step_error(0.1),
-    );
-    for (coarse, fine) in [(e1, e2), (e2, e3)] {
-        let order = (coarse / fine).log2();
-        assert!(
-            (order - 5.0).abs() < 0.3,
-            "local order {order} (errors {coarse:e}, {fine:e})"
-        );
-    }
+    ];
+    assert_observed_order(errors, 5.0, 0.3);
 }
 
 /// A step limit counts from a start: Dopri5 starts again at each `integrate` call, so pieces

@@ -222,7 +222,6 @@ pub struct Merged {
 /// different sweeps, or a case is missing or appears more than once.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
     let first = dirs.first().ok_or("merge needs at least one folder")?;
-    refuse_merge_into(dirs, out)?;
     let (definition, _, _) = read_sweep_json(first)?;
     let header = header(&definition.columns());
     let cases = definition.case_count();
@@ -264,6 +263,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, String> {
     if !problems.is_empty() {
         return Err(problems.join("\n"));
     }
+    // Checked under the lock, so that two merges into one new folder cannot both pass.
     let _lock = FolderLock::take(out, "tram sweep merge")?;
     refuse_merge_into(dirs, out)?;
     let sweep_path = out.join(SWEEP_FILE);
